@@ -20,7 +20,7 @@ demo: $(STAMP)
 	$(BIN)/wheelchair-gym compare --suite quick --out reports/quick --workers 2
 
 test: $(STAMP)
-	$(BIN)/ruff check wheelchair_gym tests benchmarks
+	$(BIN)/ruff check wheelchair_gym tests benchmarks tools
 	$(BIN)/python -m pytest
 	$(MAKE) gate
 
@@ -44,8 +44,8 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_training.py
 
 lint: $(STAMP)
-	$(BIN)/ruff check wheelchair_gym tests benchmarks
-	$(BIN)/ruff format --check wheelchair_gym tests benchmarks
+	$(BIN)/ruff check wheelchair_gym tests benchmarks tools
+	$(BIN)/ruff format --check wheelchair_gym tests benchmarks tools
 
 clean:
 	rm -rf $(VENV) reports .pytest_cache

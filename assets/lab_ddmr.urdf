@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
 Lab differential-drive robot of thesis 4.5.2, generated to agree with
-wheelchair_gym.dynamics.params.LAB_DDMR (every number below comes from there or is an
+wheelchair_gym.robots.LAB_DDMR (every number below comes from there or is an
 assumption stated next to it).
 
 Frames: x forward, y left, z up. base_link origin = drive-axle midpoint at wheel-centre height,
@@ -16,7 +16,7 @@ the payload):
   battery (12 V 6 Ah pack)    0.7 kg  (position solved so the chassis CoG is at params)
   caster fork + wheel         0.03 + 0.02 kg
   drive wheels                2 x 0.15 kg
-  payload                     0 kg by default; wheelchair_gym.sim.urdf_with_payload rewrites it
+  payload                     0 kg by default; wheelchair_gym.pybullet_sim.urdf_with_payload rewrites it
 Chassis composite (casters trailing): CoG x = 0.03 m ahead of the axle,
 0.1 m above the floor, yaw inertia about its CoG
 0.015721 kg m^2 = params.chassis_inertia_zz - 2 x 0.000472812: the
@@ -166,7 +166,7 @@ URDF_USE_IMPLICIT_CYLINDER and URDF_USE_INERTIA_FROM_FILE.
   </link>
 
   <joint name="caster_front_swivel" type="continuous">
-    <!-- swivel axis at x = 0.15 m, y = 0 m, 0.045 m above the floor; zero friction (DESIGN.md 4 lesson) -->
+    <!-- swivel axis at x = 0.15 m, y = 0 m, 0.045 m above the floor; zero friction (docs/pybullet.md §2) -->
     <parent link="body"/>
     <child link="caster_front_fork"/>
     <origin xyz="0.12 0 -0.095" rpy="0 0 0"/>
@@ -222,7 +222,7 @@ URDF_USE_IMPLICIT_CYLINDER and URDF_USE_INERTIA_FROM_FILE.
   </link>
 
   <joint name="payload_joint" type="fixed">
-    <!-- rewritten by urdf_with_payload: origin = payload CoG = reference point + (offset_x, offset_y) at Payload.height above the floor (default 0.25 m, PAYLOAD_RANGES) -->
+    <!-- rewritten by urdf_with_payload: origin = payload CoG = reference point + (offset_x, offset_y) at Payload.height above the floor (default 0.25 m, the spec's payload_range) -->
     <parent link="body"/>
     <child link="payload"/>
     <origin xyz="0 0 0.11" rpy="0 0 0"/>

@@ -1,18 +1,18 @@
 <?xml version="1.0"?>
 <!--
 Power wheelchair (mid/rear-wheel-drive base, two front swivel casters), generated to agree with
-wheelchair_gym.dynamics.params.POWER_WHEELCHAIR (every number below comes from there or is an
+wheelchair_gym.robots.POWER_WHEELCHAIR (every number below comes from there or is an
 assumption stated next to it). Drive wheel radius and track after the RIC/NURIC wheelchair
-URDF (DESIGN.md 4).
+URDF (docs/robots.md §3).
 
 Frames: x forward, y left, z up. base_link origin = drive-axle midpoint at wheel-centre height,
 so the floor is at z = -R = -0.17 m and the base pose PyBullet reports is the axle midpoint
 (the base_link CoG sits there too, by symmetry of the drive unit).
 
 Masses (params.chassis_mass = 70 kg = everything except the drive wheels and
-the user; DESIGN.md 4: chassis + 2 x 12 V batteries ~70 kg):
+the user; docs/robots.md §3: chassis + 2 x 12 V batteries ~70 kg):
   drive unit (2 motors + gearboxes)  12 kg  (assumption)
-  battery box (2 x 12 V, 24 V)       24 kg  (DESIGN.md 4: batteries 20-27 kg; position
+  battery box (2 x 12 V, 24 V)       24 kg  (docs/robots.md §3: batteries 20-27 kg; position
                                                   solved so the chassis CoG is at params)
   frame (perimeter tube frame)       12 kg  (remainder)
   seat (pan + cushion + mounting)    10 kg  (assumption)
@@ -20,8 +20,8 @@ the user; DESIGN.md 4: chassis + 2 x 12 V batteries ~70 kg):
   footrest                           2 kg  (assumption)
   casters 2 x (fork + wheel)         2 x (0.8 + 1.2) kg (assumption: 8" caster)
   drive wheels                       2 x 3 kg (params.wheel_mass)
-  user                               75 kg seated user by default (PAYLOAD_RANGES nominal);
-                                     wheelchair_gym.sim.urdf_with_payload rewrites it
+  user                               75 kg seated user by default (payload_range nominal);
+                                     wheelchair_gym.pybullet_sim.urdf_with_payload rewrites it
 Chassis composite (casters trailing): CoG x = 0.2 m ahead of the axle,
 0.3 m above the floor (= params). Its yaw inertia about its CoG is
 5.2357 kg m^2 from the parts below, and each drive wheel carries
@@ -252,7 +252,7 @@ m above the floor, seat centre 0.22 m ahead of the axle
   </link>
 
   <joint name="caster_right_swivel" type="continuous">
-    <!-- swivel axis at x = 0.63 m, y = -0.24 m, 0.25 m above the floor; zero friction (DESIGN.md 4 lesson) -->
+    <!-- swivel axis at x = 0.63 m, y = -0.24 m, 0.25 m above the floor; zero friction (docs/pybullet.md §2) -->
     <parent link="frame"/>
     <child link="caster_right_fork"/>
     <origin xyz="0.34 -0.24 0.11" rpy="0 0 0"/>
@@ -308,7 +308,7 @@ m above the floor, seat centre 0.22 m ahead of the axle
   </link>
 
   <joint name="caster_left_swivel" type="continuous">
-    <!-- swivel axis at x = 0.63 m, y = 0.24 m, 0.25 m above the floor; zero friction (DESIGN.md 4 lesson) -->
+    <!-- swivel axis at x = 0.63 m, y = 0.24 m, 0.25 m above the floor; zero friction (docs/pybullet.md §2) -->
     <parent link="frame"/>
     <child link="caster_left_fork"/>
     <origin xyz="0.34 0.24 0.11" rpy="0 0 0"/>
@@ -372,7 +372,7 @@ m above the floor, seat centre 0.22 m ahead of the axle
 
   <link name="user">
     <inertial>
-      <!-- default: seated_user(75): inertia_zz = m (0.4^2+0.45^2)/12 = 2.26563 kg m^2 (params.USER_INERTIA_PER_KG); ixx = iyy = izz (assumption; Payload carries only the yaw inertia) -->
+      <!-- default: seated_user(75): inertia_zz = m (0.4^2+0.45^2)/12 = 2.26563 kg m^2 (robots.USER_INERTIA_PER_KG); ixx = iyy = izz (assumption; Payload carries only the yaw inertia) -->
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="75"/>
       <inertia ixx="2.26563" ixy="0" ixz="0" iyy="2.26563" iyz="0" izz="2.26563"/>

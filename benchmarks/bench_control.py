@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 
 from wheelchair_gym.control.factory import CONTROLLER_NAMES, make_controller  # noqa: E402
 from wheelchair_gym.control.kinematic import KanayamaLaw, ThesisPLaw  # noqa: E402
-from wheelchair_gym.dynamics.params import LAB_DDMR  # noqa: E402
+from wheelchair_gym.robots import LAB_DDMR  # noqa: E402
 from wheelchair_gym.trajectories import make_trajectory  # noqa: E402
 
 SIZES = (1, 1024)
@@ -43,7 +43,7 @@ def inputs(n: int, rng: np.random.Generator, ref) -> dict[str, np.ndarray]:
 def main() -> None:
     rng = np.random.default_rng(0)
     ref = make_trajectory("circle").sample(1.0)
-    lim = LAB_DDMR.torque_limit
+    lim = LAB_DDMR.params.torque_limit
     rows = []
     for n in SIZES:
         x = inputs(n, rng, ref)

@@ -14,7 +14,7 @@
    - ``world``: ``PybulletWorld.step()`` x substeps + one ``state()``: the physics with rolling
      resistance and the state readout, without the env's controllers and observation.
    - ``backend``: ``PybulletBackend.step`` + ``measure`` of the env's own backend: the above plus
-     the backend's per-substep ``apply_wheel_torques`` and the ``Measurement``.
+     the backend's per-substep ``apply_wheel_torques`` and the ``PlantState``.
 
    The project's aim: env time / bare time at most 1.25.
 2. The same ids on the analytic backend (single env, default 10 RK4 substeps).
@@ -44,10 +44,13 @@ import pybullet as p  # noqa: E402
 
 import wheelchair_gym  # noqa: E402, F401  (registers the ids)
 from wheelchair_gym.envs import ENV_IDS  # noqa: E402
-from wheelchair_gym.sim.world import PybulletWorld  # noqa: E402
+from wheelchair_gym.pybullet_sim.world import PybulletWorld  # noqa: E402
 
 ENV_KWARGS = {"episode_length": 60.0, "max_tracking_error": 100.0}
-DRIVE_JOINTS = ("wheel_right_joint", "wheel_left_joint")  # as in wheelchair_gym/sim/world.py
+DRIVE_JOINTS = (
+    "wheel_right_joint",
+    "wheel_left_joint",
+)  # as in wheelchair_gym/pybullet_sim/world.py
 VECTOR_ID = "wheelchair_gym/WheelchairTrack-v0"
 VECTOR_SIZES = (1024, 4096)
 PHYSICS_RATES = (1000.0, 100.0)  # 10 RK4 substeps per control step (default), and 1
@@ -97,7 +100,7 @@ def bench_pybullet(env_id: str) -> dict:
             floor_friction=cfg.floor_friction[0],
             slope=cfg.slope,
             cross_slope=cfg.cross_slope,
-            pose=core.trajectory.initial_pose(),
+            pose=core.reference.trajectory.initial_pose(),
             rolling_resistance=cfg.rolling_resistance,
         )
 
@@ -132,9 +135,11 @@ def bench_pybullet(env_id: str) -> dict:
 
     backend, torque, push = u.backend, np.zeros((1, 2)), np.zeros((1, 2))
 
+    t0 = np.zeros(1)
+
     def backend_step() -> None:
-        backend.step(torque, push)
-        backend.measure()
+        backend.step(torque, push, t0)
+        backend.true_state()
 
     t_backend = time_per_call(backend_step)  # after the env's timing: it moves the env's robot
     env.close()
@@ -206,9 +211,11 @@ def bench_vector(n: int, physics_rate: float) -> dict:
     core = venv.unwrapped.core
     backend, zero = core.backend, np.zeros((n, 2))
 
+    t0 = np.zeros(n)
+
     def backend_step() -> None:
-        backend.step(zero, zero)
-        backend.measure()
+        backend.step(zero, zero, t0)
+        backend.true_state()
 
     t_backend = time_per_call(backend_step)
     venv.close()

@@ -24,7 +24,7 @@ from wheelchair_gym.dynamics.model import (  # noqa: E402
     SinusoidalDisturbance,
     initial_state,
 )
-from wheelchair_gym.dynamics.params import LAB_DDMR  # noqa: E402
+from wheelchair_gym.robots import LAB_DDMR  # noqa: E402
 
 SIZES = (1, 1024, 4096)
 DT = 1e-3
@@ -46,12 +46,12 @@ def main() -> None:
     rng = np.random.default_rng(0)
     rows = []
     for n in SIZES:
-        model = DDMRModel.from_bodies([LAB_DDMR.rigid_body()] * n)
+        model = DDMRModel.from_bodies([LAB_DDMR.params.rigid_body()] * n)
         state = initial_state(n, (0.0, 0.0, 0.0))
         state[:, 2] = rng.uniform(-np.pi, np.pi, n)  # heading
         state[:, 3] = rng.uniform(-0.6, 0.6, n)  # v, m/s
         state[:, 4] = rng.uniform(-2.0, 2.0, n)  # w, rad/s
-        torque = rng.uniform(-LAB_DDMR.torque_limit, LAB_DDMR.torque_limit, (n, 2))
+        torque = rng.uniform(-LAB_DDMR.params.torque_limit, LAB_DDMR.params.torque_limit, (n, 2))
         angles = state[:, 2].copy()
         ref = time_per_call(lambda a=angles: np.sin(a))
         for config, plant in plants(model).items():

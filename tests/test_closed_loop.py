@@ -1,4 +1,4 @@
-"""The analytic closed loop: determinism, the 2TSM golden trajectory, the thesis ordering."""
+"""The thesis closed loop through the env: determinism, the 2TSM golden trajectory, the ordering."""
 
 import json
 import os
@@ -7,28 +7,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wheelchair_gym.control.factory import make_controller
-from wheelchair_gym.dynamics.model import SinusoidalDisturbance
-from wheelchair_gym.dynamics.params import LAB_DDMR, Payload
-from wheelchair_gym.reproduce import ThesisScenario, reproduce_thesis
-from wheelchair_gym.simulation import run_closed_loop
-from wheelchair_gym.trajectories import make_trajectory
+from wheelchair_gym.reproduce import ThesisScenario, reproduce_thesis, run_thesis_controller
 
 GOLDEN = Path(__file__).parent / "golden" / "2tsm_circle_lab_ddmr.json"
-BODY = LAB_DDMR.rigid_body(Payload(3.5, offset_y=0.05, height=0.25))
-PUSH = SinusoidalDisturbance(force=0.5, moment=0.05)
 
 
 def golden_rollout():
-    """Thesis scenario: gains from the bound over the circle's own envelope."""
-    circle = make_trajectory("circle")
-    ctrl = make_controller("2tsm", LAB_DDMR, 1e-3, gains=ThesisScenario().gains(circle))
-    return run_closed_loop(circle, ctrl, BODY, disturbance=PUSH, duration=10)
+    """Thesis scenario (3.5 kg 5 cm left, sinusoidal disturbance, 1 kHz) for 10 s."""
+    run, _ = run_thesis_controller("2tsm", "circle", ThesisScenario(), duration=10)
+    return run
 
 
 def test_same_inputs_same_rollout_bit_for_bit():
     a, b = golden_rollout(), golden_rollout()
-    np.testing.assert_array_equal(a.state, b.state)
+    np.testing.assert_array_equal(a.pose, b.pose)
+    np.testing.assert_array_equal(a.velocity, b.velocity)
     np.testing.assert_array_equal(a.torque, b.torque)
 
 
@@ -37,8 +30,8 @@ def test_2tsm_golden_trajectory():
     every = slice(0, None, 250)
     record = {
         "t": ro.t[every].tolist(),
-        "state": ro.state[every, 0].tolist(),
-        "torque": ro.torque[every, 0].tolist(),
+        "state": np.concatenate([ro.pose, ro.velocity], -1)[every].tolist(),
+        "torque": ro.torque[every].tolist(),
     }
     if os.environ.get("WHEELCHAIR_GYM_UPDATE_GOLDEN") == "1":
         GOLDEN.parent.mkdir(exist_ok=True)
@@ -51,10 +44,10 @@ def test_2tsm_golden_trajectory():
 
 def test_2tsm_drives_velocity_error_to_near_zero_under_mismatch():
     ro = golden_rollout()
-    err = ro.velocity_error[:, 0]
+    err = ro.velocity_error
     settled = ro.t > 3.0
     assert np.abs(err[settled]).max() < 5e-5
-    assert ro.position_error[-1, 0] < 0.01
+    assert np.hypot(*(ro.pose[-1, :2] - ro.reference_pose[-1, :2])) < 0.01
 
 
 def test_2tsm_beats_both_ntsm_in_iae():

@@ -143,7 +143,7 @@ def test_design_rejects_t_conv(t_conv: float) -> None:
 
 @pytest.mark.parametrize("x0", [0.0, math.inf, -math.inf, math.nan])
 def test_design_rejects_x0(x0: float) -> None:
-    with pytest.raises(ValueError, match=r"x0 must be finite"):
+    with pytest.raises(ValueError, match=r"x0 must be (a )?finite"):
         design_2tsm(0.6, 2.0, x0)
 
 

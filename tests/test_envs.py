@@ -7,11 +7,10 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 
 import wheelchair_gym  # noqa: F401  (registers the ids)
 from wheelchair_gym.control.factory import make_controller
-from wheelchair_gym.dynamics.params import LAB_DDMR, Payload
+from wheelchair_gym.dynamics.params import Payload
 from wheelchair_gym.envs import ENV_IDS
 from wheelchair_gym.envs.core import OBS_NAMES
-from wheelchair_gym.simulation import run_closed_loop
-from wheelchair_gym.trajectories import make_trajectory
+from wheelchair_gym.robots import LAB_DDMR
 
 BACKENDS = ("analytic", "pybullet")
 
@@ -72,8 +71,9 @@ def test_zero_residual_is_2tsm_exactly(backend):
     env.close()
 
 
-def test_analytic_env_equals_reference_closed_loop():
-    # Residual env with a zero action on the analytic backend == the library's closed loop.
+def test_zero_residual_torque_is_the_2tsm_law_on_the_measured_velocities():
+    # The env's inner loop is the library's 2TSM controller fed with the sensed velocities and
+    # the outer loop's command: replaying those through a fresh controller gives the same torque.
     payload = Payload(3.5, offset_y=0.05, height=0.25)
     env = gym.make(
         "wheelchair_gym/DDMRTrack-v0",
@@ -86,19 +86,13 @@ def test_analytic_env_equals_reference_closed_loop():
     )
     env.reset(seed=0)
     core = env.unwrapped.core
-    poses = []
-    for _ in range(400):
-        env.step(np.zeros(2, dtype=np.float32))
-        poses.append(core.meas_pose[0].copy())
     ctrl = make_controller("2tsm", LAB_DDMR, 1 / 200, switching_gain=core.base.switching_gain)
-    ro = run_closed_loop(
-        make_trajectory("circle", radius=1.0, speed=0.2),
-        ctrl,
-        LAB_DDMR.rigid_body(payload),
-        duration=2.0,
-        physics_substeps=5,
-    )
-    np.testing.assert_allclose(np.array(poses)[:-1], ro.state[1:, 0, :3], atol=1e-9)
+    for _ in range(400):
+        qd = core.estimator.qd.copy()
+        cmd = core.outer.command(np.zeros((1, 2)))
+        expected = ctrl(qd, cmd.qd, cmd.qdd)
+        *_, info = env.step(np.zeros(2, dtype=np.float32))
+        np.testing.assert_array_equal(info["torque"], expected[0])
 
 
 def test_observation_layout_and_dtype():
@@ -193,7 +187,7 @@ def test_rgb_array_render_is_not_blank(backend):
     "env_id", ["wheelchair_gym/DDMRTrack-v0", "wheelchair_gym/WheelchairTrack-v0"]
 )
 def test_backends_agree_within_the_stated_tolerance(env_id):
-    from wheelchair_gym.sim_to_sim import AGREEMENT_TOLERANCE, compare_backends
+    from wheelchair_gym.evaluation.sim_to_sim import AGREEMENT_TOLERANCE, compare_backends
 
     (row,) = compare_backends(env_id, ("2tsm",), episode_length=8.0)
     assert row["max_gap_v"] < AGREEMENT_TOLERANCE["v"]

@@ -17,25 +17,18 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from wheelchair_gym.dynamics.params import (
-    GRAVITY,
-    LAB_DDMR,
-    PAYLOAD_RANGES,
-    POWER_WHEELCHAIR,
-    Payload,
-)
-from wheelchair_gym.sim import (
-    PybulletWorld,
-    asset_path,
+from wheelchair_gym.dynamics.params import GRAVITY, Payload
+from wheelchair_gym.dynamics.stability import (
     body_margin,
     force_angle_margin,
     force_angles,
-    gravity_vector,
     support_points,
-    urdf_with_payload,
 )
+from wheelchair_gym.pybullet_sim import PybulletWorld, asset_path, gravity_vector, urdf_with_payload
+from wheelchair_gym.robots import ROBOTS as SPECS
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
+LAB_DDMR, POWER_WHEELCHAIR = SPECS["lab_ddmr"].params, SPECS["power_wheelchair"].params
 ROBOTS = [LAB_DDMR, POWER_WHEELCHAIR]
 IDS = [r.name for r in ROBOTS]
 DRIVE_TORQUE = {"lab_ddmr": 0.05, "power_wheelchair": 5.0}  # above rolling resistance
@@ -50,7 +43,7 @@ def worlds():
 
 
 def heavy(robot, offset=(0.0, 0.0)) -> Payload:
-    prange = PAYLOAD_RANGES[robot.name]
+    prange = SPECS.get(robot.name).payload_range
     return prange.payload(prange.mass[1], *offset)
 
 
@@ -79,13 +72,17 @@ def test_asset_path_names_both_places_when_missing():
 def test_asset_path_prefers_the_installed_package(tmp_path):
     """importlib.resources finds wheelchair_gym/assets/ of whatever package is imported."""
     pkg = tmp_path / "wheelchair_gym"
-    (pkg / "sim").mkdir(parents=True)
+    (pkg / "pybullet_sim").mkdir(parents=True)
     (pkg / "assets").mkdir()
     (pkg / "__init__.py").write_text("")
-    (pkg / "sim" / "__init__.py").write_text("")
-    shutil.copy(REPO / "wheelchair_gym" / "sim" / "assets.py", pkg / "sim" / "assets.py")
+    (pkg / "pybullet_sim" / "__init__.py").write_text("")
+    shutil.copy(
+        REPO / "wheelchair_gym" / "pybullet_sim" / "assets.py", pkg / "pybullet_sim" / "assets.py"
+    )
     (pkg / "assets" / "lab_ddmr.urdf").write_text("<robot name='fake'/>")
-    code = "from wheelchair_gym.sim.assets import asset_path; print(asset_path('lab_ddmr'))"
+    code = (
+        "from wheelchair_gym.pybullet_sim.assets import asset_path; print(asset_path('lab_ddmr'))"
+    )
     out = subprocess.run(
         [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True
     )
@@ -135,7 +132,7 @@ def test_built_wheel_finds_its_assets(tmp_path):
     for robot in ROBOTS:
         assert f"wheelchair_gym/assets/{robot.name}.urdf" in names
     code = (
-        "from wheelchair_gym.sim.assets import asset_path;"
+        "from wheelchair_gym.pybullet_sim.assets import asset_path;"
         "print(asset_path('lab_ddmr')); print(asset_path('power_wheelchair'))"
     )
     env = {"PYTHONPATH": str(site), "PATH": "/usr/bin:/bin"}
@@ -219,7 +216,7 @@ def test_yaw_inertia_agrees_with_params(worlds, robot):
 @pytest.mark.parametrize("robot", ROBOTS, ids=IDS)
 def test_composite_cog_and_mass_equal_rigid_body(worlds, robot):
     rng = np.random.default_rng(7)
-    prange = PAYLOAD_RANGES[robot.name]
+    prange = SPECS.get(robot.name).payload_range
     w = worlds[robot.name]
     for _ in range(4):
         r, a = prange.max_offset * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)
@@ -440,7 +437,7 @@ def test_force_angle_batches_agree_with_single_robots():
 
 @pytest.mark.parametrize("robot", ROBOTS, ids=IDS)
 def test_margin_at_rest_equals_the_analytic_measure(worlds, robot):
-    payload = PAYLOAD_RANGES[robot.name].nominal
+    payload = SPECS.get(robot.name).payload_range.nominal
     w = worlds[robot.name]
     w.reset(payload)
     at_reset = w.state().stability_margin
@@ -500,7 +497,7 @@ def test_render_returns_a_non_blank_image(worlds, robot):
 
 @pytest.mark.parametrize("robot", [LAB_DDMR, POWER_WHEELCHAIR], ids=IDS)
 def test_floor_polygon_margin_equals_the_general_measure(robot):
-    from wheelchair_gym.sim.stability import FloorPolygonMargin
+    from wheelchair_gym.dynamics.stability import FloorPolygonMargin
 
     rng = np.random.default_rng(0)
     pts = support_points(robot)
@@ -508,9 +505,7 @@ def test_floor_polygon_margin_equals_the_general_measure(robot):
     cog = np.stack(
         [rng.uniform(0, 0.3, n), rng.uniform(-0.1, 0.1, n), rng.uniform(0.05, 0.8, n)], -1
     )
-    force = np.stack(
-        [rng.normal(0, 300, n), rng.normal(0, 300, n), -rng.uniform(200, 2000, n)], -1
-    )
+    force = np.stack([rng.normal(0, 300, n), rng.normal(0, 300, n), -rng.uniform(200, 2000, n)], -1)
     fast = FloorPolygonMargin(pts)
     fast.prepare(cog)
     general = [force_angle_margin(cog[i], pts, force[i]) for i in range(n)]

@@ -285,7 +285,7 @@ def test_waypoints_property(points: list[tuple[float, float]]) -> None:
         ("circles", {}, "figure_eight"),
         ("circle", {"radiuss": 1.0}, r"radiuss.*accepted.*radius"),
         ("square", {"ramp_time": 1.0}, r"ramp_time.*accepted.*turn_rate"),
-        ("circle", {"radius": 0.0}, r"radius must be a finite number > 0"),
+        ("circle", {"radius": 0.0}, r"radius must be finite and > 0"),
         ("circle", {"radius": -1.0}, "radius"),
         ("circle", {"radius": float("nan")}, "radius"),
         ("circle", {"radius": float("inf")}, "radius"),

@@ -7,10 +7,13 @@ and formula it used, so reading them needs no code.
 
 from __future__ import annotations
 
+import pathlib
 import sys
 
-sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1]))
-from wheelchair_gym.dynamics.params import LAB_DDMR, PAYLOAD_RANGES, POWER_WHEELCHAIR  # noqa: E402
+REPO = pathlib.Path(__file__).resolve().parents[1]
+ASSETS = REPO / "assets"
+sys.path.insert(0, str(REPO))
+from wheelchair_gym.robots import LAB_DDMR, POWER_WHEELCHAIR, seated_user  # noqa: E402
 
 COLLISION_WIDTH = 0.002
 COLLISION_NOTE = (
@@ -200,7 +203,7 @@ def caster(
             tuple(s - p for s, p in zip(swivel_xyz_base, parent_xyz_base, strict=True)),
             "0 0 1",
             f"swivel axis at x = {f(sx)} m, y = {f(sy)} m, {f(sz + R)} m above the floor;"
-            f" zero friction (DESIGN.md 4 lesson)",
+            f" zero friction (docs/pybullet.md §2)",
         )
     )
     body = "\n".join(
@@ -303,7 +306,7 @@ def check(doc, rp):
 
 # ---------------------------------------------------------------- lab DDMR
 def lab():
-    rp = LAB_DDMR
+    rp = LAB_DDMR.params
     R = rp.wheel_radius
     cube = 0.20
     body_floor = 0.04  # cube bottom above the floor
@@ -351,7 +354,7 @@ def lab():
     Ib = m_shell * 5 * a2 / 18 + m_elec * a2 / 6
     header = f"""
 Lab differential-drive robot of thesis 4.5.2, generated to agree with
-wheelchair_gym.dynamics.params.LAB_DDMR (every number below comes from there or is an
+wheelchair_gym.robots.LAB_DDMR (every number below comes from there or is an
 assumption stated next to it).
 
 Frames: x forward, y left, z up. base_link origin = drive-axle midpoint at wheel-centre height,
@@ -366,7 +369,7 @@ the payload):
   battery (12 V 6 Ah pack)    {f(m_batt)} kg  (position solved so the chassis CoG is at params)
   caster fork + wheel         {f(m_fork)} + {f(m_cw)} kg
   drive wheels                2 x {f(rp.wheel_mass)} kg
-  payload                     0 kg by default; wheelchair_gym.sim.urdf_with_payload rewrites it
+  payload                     0 kg by default; wheelchair_gym.pybullet_sim.urdf_with_payload rewrites it
 Chassis composite (casters trailing): CoG x = {f(rp.chassis_cog_x)} m ahead of the axle,
 {f(rp.chassis_cog_height)} m above the floor, yaw inertia about its CoG
 {f(need + others)} kg m^2 = params.chassis_inertia_zz - 2 x {f(wheel_surplus(rp, 0.025))}: the
@@ -424,7 +427,7 @@ URDF_USE_IMPLICIT_CYLINDER and URDF_USE_INERTIA_FROM_FILE.
     )
     caster(doc, "front", body_c, "body", swivel, trail, r_c, w_c, m_fork, fork_dims, m_cw, R)
     # payload
-    ph = PAYLOAD_RANGES["lab_ddmr"].height
+    ph = LAB_DDMR.payload_range.height
     pz = ph - R
     doc.add(
         joint(
@@ -436,7 +439,7 @@ URDF_USE_IMPLICIT_CYLINDER and URDF_USE_INERTIA_FROM_FILE.
             comment=(
                 "rewritten by urdf_with_payload: origin = payload CoG = reference point +"
                 f" (offset_x, offset_y) at Payload.height above the floor (default"
-                f" {f(ph)} m, PAYLOAD_RANGES)"
+                f" {f(ph)} m, the spec's payload_range)"
             ),
         )
     )
@@ -458,7 +461,7 @@ URDF_USE_IMPLICIT_CYLINDER and URDF_USE_INERTIA_FROM_FILE.
 
 # ---------------------------------------------------------------- wheelchair
 def chair():
-    rp = POWER_WHEELCHAIR
+    rp = POWER_WHEELCHAIR.params
     R = rp.wheel_radius
     m_motor, r_m, l_m, y_m = 6.0, 0.06, 0.20, 0.14
     m_batt, batt_dims = 24.0, (0.25, 0.35, 0.20)
@@ -500,18 +503,18 @@ def chair():
     fizz = fixx + fiyy
     header = f"""
 Power wheelchair (mid/rear-wheel-drive base, two front swivel casters), generated to agree with
-wheelchair_gym.dynamics.params.POWER_WHEELCHAIR (every number below comes from there or is an
+wheelchair_gym.robots.POWER_WHEELCHAIR (every number below comes from there or is an
 assumption stated next to it). Drive wheel radius and track after the RIC/NURIC wheelchair
-URDF (DESIGN.md 4).
+URDF (docs/robots.md §3).
 
 Frames: x forward, y left, z up. base_link origin = drive-axle midpoint at wheel-centre height,
 so the floor is at z = -R = -{f(R)} m and the base pose PyBullet reports is the axle midpoint
 (the base_link CoG sits there too, by symmetry of the drive unit).
 
 Masses (params.chassis_mass = {f(rp.chassis_mass)} kg = everything except the drive wheels and
-the user; DESIGN.md 4: chassis + 2 x 12 V batteries ~70 kg):
+the user; docs/robots.md §3: chassis + 2 x 12 V batteries ~70 kg):
   drive unit (2 motors + gearboxes)  {f(2 * m_motor)} kg  (assumption)
-  battery box (2 x 12 V, 24 V)       {f(m_batt)} kg  (DESIGN.md 4: batteries 20-27 kg; position
+  battery box (2 x 12 V, 24 V)       {f(m_batt)} kg  (docs/robots.md §3: batteries 20-27 kg; position
                                                   solved so the chassis CoG is at params)
   frame (perimeter tube frame)       {f(m_frame)} kg  (remainder)
   seat (pan + cushion + mounting)    {f(m_seat)} kg  (assumption)
@@ -519,8 +522,8 @@ the user; DESIGN.md 4: chassis + 2 x 12 V batteries ~70 kg):
   footrest                           {f(m_foot)} kg  (assumption)
   casters 2 x (fork + wheel)         2 x ({f(m_fork)} + {f(m_cw)}) kg (assumption: 8" caster)
   drive wheels                       2 x {f(rp.wheel_mass)} kg (params.wheel_mass)
-  user                               75 kg seated user by default (PAYLOAD_RANGES nominal);
-                                     wheelchair_gym.sim.urdf_with_payload rewrites it
+  user                               75 kg seated user by default (payload_range nominal);
+                                     wheelchair_gym.pybullet_sim.urdf_with_payload rewrites it
 Chassis composite (casters trailing): CoG x = {f(rp.chassis_cog_x)} m ahead of the axle,
 {f(rp.chassis_cog_height)} m above the floor (= params). Its yaw inertia about its CoG is
 IZZ_PLACEHOLDER kg m^2 from the parts below, and each drive wheel carries
@@ -609,8 +612,6 @@ m above the floor, seat centre {f(rp.payload_origin_x)} m ahead of the axle
             m_cw,
             R,
         )
-    from wheelchair_gym.dynamics.params import seated_user
-
     u = seated_user(75.0)
     doc.add(
         joint(
@@ -633,7 +634,7 @@ m above the floor, seat centre {f(rp.payload_origin_x)} m ahead of the axle
                 u.mass,
                 (u.inertia_zz,) * 3,
                 f"default: seated_user(75): inertia_zz = m (0.4^2+0.45^2)/12 ="
-                f" {f(u.inertia_zz)} kg m^2 (params.USER_INERTIA_PER_KG); ixx = iyy = izz"
+                f" {f(u.inertia_zz)} kg m^2 (robots.USER_INERTIA_PER_KG); ixx = iyy = izz"
                 " (assumption; Payload carries only the yaw inertia)",
             )
             + "\n"
@@ -643,39 +644,30 @@ m above the floor, seat centre {f(rp.payload_origin_x)} m ahead of the axle
     return doc, rp
 
 
-def main():
+def urdf_texts(verbose: bool = False) -> dict[str, str]:
+    """The URDF text of each robot, by robot name."""
     out = {}
     for fn in (lab, chair):
         doc, rp = fn()
         m, c, izz = check(doc, rp)
         w = 0.025 if rp.name == "lab_ddmr" else 0.05
         eff = izz + 2 * wheel_surplus(rp, w)
-        txt = doc.text().replace("IZZ_PLACEHOLDER", f(izz)).replace("EFFECTIVE_PLACEHOLDER", f(eff))
-        print("effective chassis izz", eff)
-        R = rp.wheel_radius
-        print(
-            rp.name,
-            "chassis m",
-            m,
-            "cog",
-            c[0],
-            c[1],
-            c[2] + R,
-            "izz",
-            izz,
-            "params",
-            rp.chassis_inertia_zz,
+        out[rp.name] = (
+            doc.text().replace("IZZ_PLACEHOLDER", f(izz)).replace("EFFECTIVE_PLACEHOLDER", f(eff))
         )
-        for p in doc.parts:
-            print("  ", p[0], round(p[1], 4), [round(v, 4) for v in p[2]])
-        out[rp.name] = txt
-        with open(
-            __import__("pathlib").Path(__file__).resolve().parents[1]
-            / "assets"
-            / f"{rp.name}.urdf",
-            "w",
-        ) as fh:
-            fh.write(txt)
+        if verbose:
+            R = rp.wheel_radius
+            print(rp.name, "effective chassis izz", eff)
+            print(rp.name, "chassis m", m, "cog", c[0], c[1], c[2] + R, "izz", izz)
+            print("  params.chassis_inertia_zz", rp.chassis_inertia_zz)
+            for part in doc.parts:
+                print("  ", part[0], round(part[1], 4), [round(v, 4) for v in part[2]])
+    return out
+
+
+def main(out_dir: pathlib.Path = ASSETS) -> None:
+    for name, text in urdf_texts(verbose=True).items():
+        (out_dir / f"{name}.urdf").write_text(text)
 
 
 if __name__ == "__main__":

@@ -90,7 +90,6 @@ def cmd_reproduce(args: argparse.Namespace, console: Console) -> int:
         METRIC_NAMES,
         THESIS_TABLE,
         reproduce_thesis,
-        rollout_record,
     )
 
     kwargs = {}
@@ -101,7 +100,7 @@ def cmd_reproduce(args: argparse.Namespace, console: Console) -> int:
     if args.duration is not None:
         kwargs["duration"] = args.duration
     with console.status("simulating the thesis comparison on the analytic model..."):
-        rows, rollouts = reproduce_thesis(**kwargs)
+        rows, records = reproduce_thesis(**kwargs)
     table = Table(title="Thesis comparison (analytic lab DDMR, 3.5 kg 5 cm left, disturbance)")
     for col in ("controller", "trajectory", *METRIC_NAMES, "thesis iae_v", "thesis iae_w"):
         table.add_column(col, justify="right")
@@ -115,7 +114,7 @@ def cmd_reproduce(args: argparse.Namespace, console: Console) -> int:
     out = Path(args.out)
     written = []
     for traj in dict.fromkeys(r["trajectory"] for r in rows):
-        group = {c: rollout_record(ro, c, t) for (c, t), ro in rollouts.items() if t == traj}
+        group = {c: rec for (c, t), rec in records.items() if t == traj}
         written.append(plot_paths(group, out / f"{traj}_path.png", f"{traj}: path vs reference"))
         written.append(plot_torques(group, out / f"{traj}_torque.png", f"{traj}: wheel torques"))
         written.append(plot_velocity_errors(group, out / f"{traj}_velocity_error.png", f"{traj}"))
@@ -130,7 +129,7 @@ def cmd_reproduce(args: argparse.Namespace, console: Console) -> int:
 
 def cmd_sim2sim(args: argparse.Namespace, console: Console) -> int:
     from wheelchair_gym.control.factory import CONTROLLER_NAMES
-    from wheelchair_gym.sim_to_sim import AGREEMENT_TOLERANCE, compare_backends
+    from wheelchair_gym.evaluation.sim_to_sim import AGREEMENT_TOLERANCE, compare_backends
 
     kwargs = {"episode_length": args.seconds} if args.seconds else {}
     with console.status(f"running every controller on both backends of {args.env}..."):

@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 from PIL import Image
 
+from wheelchair_gym.evaluation.rollout import rollout, zero_action
 from wheelchair_gym.io import save_atomic
 
 
@@ -38,19 +39,17 @@ def record_gif(
         render_mode="rgb_array",
         episode_length=seconds,
     )
-    env.reset(seed=seed)
     every = max(1, int(round(env.unwrapped.config.control_rate / fps)))
-    frames = [env.render()]
-    zero = np.zeros(2, dtype=np.float32)
-    step = 0
-    while True:
-        _, _, terminated, truncated, _ = env.step(zero)
-        step += 1
+    frames = []
+
+    def capture(step: int) -> None:
         if step % every == 0:
             frames.append(env.render())
-        if terminated or truncated:
-            break
-    env.close()
+
+    try:
+        rollout(env, zero_action(env), seed, keys=(), on_step=capture)
+    finally:
+        env.close()
     images = [Image.fromarray(f) for f in frames]
     return save_atomic(
         out,

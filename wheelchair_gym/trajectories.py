@@ -1,10 +1,10 @@
-"""Reference trajectories with C2 time laws for differential-drive robots (DESIGN.md section 3).
+"""Reference trajectories with C2 time laws for differential-drive robots (docs/equations.md §11).
 
 Every trajectory returns the reference pose ``(x, y, theta)``, body velocities ``(v, w)`` and their
 time derivatives ``(dv, dw)``, all continuous in ``t``, starting from rest (``v = w = dv = dw = 0``
 at ``t = 0``) and resting at the final pose after ``duration``. The 2TSM surface
 ``s = e'' + g1 e'^a + g2 e^b`` contains the reference acceleration ``q''_r`` directly, so a step
-in ``dv`` or ``dw`` would show up as tracking error (DESIGN.md section 3, last prototype paragraph).
+in ``dv`` or ``dw`` would show up as tracking error (docs/equations.md §11).
 
 Two constructions are shared by all classes:
 
@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import abc
 import math
-import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
@@ -29,6 +28,8 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import BSpline, make_interp_spline
+
+from wheelchair_gym.validation import finite, positive, positive_int
 
 __all__ = [
     "TRAJECTORY_NAMES",
@@ -96,30 +97,6 @@ class Trajectory(abc.ABC):
 
 # --------------------------------------------------------------------------------------------
 # validation helpers
-
-
-def _positive(name: str, value: object) -> float:
-    """``value`` as a float, or ValueError unless it is a finite number > 0."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    f = float(value)
-    if not (math.isfinite(f) and f > 0.0):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    return f
-
-
-def _finite(name: str, value: object) -> float:
-    """``value`` as a float, or ValueError unless it is a finite number."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _positive_int(name: str, value: object) -> int:
-    """``value`` as an int, or ValueError unless it is an integer >= 1."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1:
-        raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-    return int(value)
 
 
 def _direction(value: object) -> int:
@@ -363,10 +340,10 @@ class Circle(_ParametricTrajectory):
     direction: int = 1
 
     def __post_init__(self) -> None:
-        _set(self, "radius", _positive("radius", self.radius))
-        _set(self, "speed", _positive("speed", self.speed))
-        _set(self, "ramp_time", _positive("ramp_time", self.ramp_time))
-        duration = None if self.duration is None else _positive("duration", self.duration)
+        _set(self, "radius", positive("radius", self.radius))
+        _set(self, "speed", positive("speed", self.speed))
+        _set(self, "ramp_time", positive("ramp_time", self.ramp_time))
+        duration = None if self.duration is None else positive("duration", self.duration)
         _set(self, "direction", _direction(self.direction))
         self._setup(self.speed, self.ramp_time, duration, laps=2)
 
@@ -404,10 +381,10 @@ class FigureEight(_ParametricTrajectory):
     duration: float | None = None  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
-        _set(self, "size", _positive("size", self.size))
-        _set(self, "speed", _positive("speed", self.speed))
-        _set(self, "ramp_time", _positive("ramp_time", self.ramp_time))
-        duration = None if self.duration is None else _positive("duration", self.duration)
+        _set(self, "size", positive("size", self.size))
+        _set(self, "speed", positive("speed", self.speed))
+        _set(self, "ramp_time", positive("ramp_time", self.ramp_time))
+        duration = None if self.duration is None else positive("duration", self.duration)
         self._setup(self.speed, self.ramp_time, duration, laps=2)
 
     def _span(self) -> tuple[float, float | None]:
@@ -444,10 +421,10 @@ class Lemniscate(_ParametricTrajectory):
     duration: float | None = None  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
-        _set(self, "size", _positive("size", self.size))
-        _set(self, "speed", _positive("speed", self.speed))
-        _set(self, "ramp_time", _positive("ramp_time", self.ramp_time))
-        duration = None if self.duration is None else _positive("duration", self.duration)
+        _set(self, "size", positive("size", self.size))
+        _set(self, "speed", positive("speed", self.speed))
+        _set(self, "ramp_time", positive("ramp_time", self.ramp_time))
+        duration = None if self.duration is None else positive("duration", self.duration)
         self._setup(self.speed, self.ramp_time, duration, laps=2)
 
     def _span(self) -> tuple[float, float | None]:
@@ -484,10 +461,10 @@ class Line(_ParametricTrajectory):
     duration: float = field(init=False)
 
     def __post_init__(self) -> None:
-        _set(self, "length", _positive("length", self.length))
-        _set(self, "speed", _positive("speed", self.speed))
-        _set(self, "ramp_time", _positive("ramp_time", self.ramp_time))
-        _set(self, "heading", _finite("heading", self.heading))
+        _set(self, "length", positive("length", self.length))
+        _set(self, "speed", positive("speed", self.speed))
+        _set(self, "ramp_time", positive("ramp_time", self.ramp_time))
+        _set(self, "heading", finite("heading", self.heading))
         self._setup(self.speed, self.ramp_time, None, laps=1)
 
     def _span(self) -> tuple[float, float | None]:
@@ -531,8 +508,8 @@ class Waypoints(_ParametricTrajectory):
     def __post_init__(self) -> None:
         pts = self._validated_points(self.points)
         _set(self, "points", tuple((float(px), float(py)) for px, py in pts))
-        _set(self, "speed", _positive("speed", self.speed))
-        _set(self, "ramp_time", _positive("ramp_time", self.ramp_time))
+        _set(self, "speed", positive("speed", self.speed))
+        _set(self, "ramp_time", positive("ramp_time", self.ramp_time))
         chords = np.diff(pts, axis=0)
         lengths = np.hypot(chords[:, 0], chords[:, 1])
         knots = np.concatenate([[0.0], np.cumsum(lengths)])
@@ -664,10 +641,10 @@ class Square(Trajectory):
     _chain: _PrimitiveChain = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        _set(self, "side", _positive("side", self.side))
-        _set(self, "speed", _positive("speed", self.speed))
-        _set(self, "turn_rate", _positive("turn_rate", self.turn_rate))
-        _set(self, "laps", _positive_int("laps", self.laps))
+        _set(self, "side", positive("side", self.side))
+        _set(self, "speed", positive("speed", self.speed))
+        _set(self, "turn_rate", positive("turn_rate", self.turn_rate))
+        _set(self, "laps", positive_int("laps", self.laps))
         _set(self, "direction", _direction(self.direction))
         quarter = self.direction * np.pi / 2.0
         side_move = (self.side, 0.0, _S5_PEAK_D1 * self.side / self.speed)

@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 
 from wheelchair_gym.control.surfaces import tsm2_surface
+from wheelchair_gym.validation import finite, positive
 
 __all__ = [
     "AlphaLike",
@@ -95,28 +96,6 @@ def _alpha(alpha: AlphaLike) -> float:
     return value
 
 
-def _positive(value: float, name: str) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}") from None
-    if not (math.isfinite(out) and out > 0.0):
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-    return out
-
-
-def _finite(value: float, name: str, *, nonzero: bool = False) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite number, got {value!r}") from None
-    if not math.isfinite(out):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    if nonzero and out == 0.0:
-        raise ValueError(f"{name} must be finite and nonzero, got {value!r}")
-    return out
-
-
 def _spow(x: float, a: float) -> float:
     """Scalar sign-preserving power, fast path for the ODE right-hand side."""
     return math.copysign(abs(x) ** a, x) if x != 0.0 else 0.0
@@ -137,7 +116,7 @@ def gamma2_from_gamma1(gamma1: float, alpha: AlphaLike) -> float:
 
     Thesis 4.4.2: ``gamma1 = 4, alpha = 3/5`` gives ``gamma2 = 3.49``.
     """
-    g1 = _positive(gamma1, "gamma1")
+    g1 = positive("gamma1", gamma1)
     a = _alpha(alpha)
     b = a / (2.0 - a)
     return g1 ** (b + 1.0) * a**b / (b + 1.0) ** b * (1.0 - a / 2.0)
@@ -149,9 +128,9 @@ def initial_velocity(gamma1: float, alpha: AlphaLike, x0: float) -> float:
     Equal to ``-A*x0^(1/(2-a))`` with ``A = (g1*a/(b+1))^(1/(2-a))`` of 3.16, since
     ``b/a = 1/(2-a)``. Only from ``(x0, initial_velocity(...))`` does 3.9 give the time.
     """
-    g1 = _positive(gamma1, "gamma1")
+    g1 = positive("gamma1", gamma1)
     a = _alpha(alpha)
-    x = _finite(x0, "x0")
+    x = finite("x0", x0)
     b = a / (2.0 - a)
     return -((g1 * a / (b + 1.0)) ** (b / a)) * _spow(x, 1.0 / (2.0 - a))
 
@@ -163,9 +142,9 @@ def convergence_time(gamma1: float, alpha: AlphaLike, x0: float) -> float:
     3.16 and ``gamma2 = gamma2_from_gamma1(gamma1, alpha)``; see :func:`simulate_convergence`
     for any other initial state.
     """
-    g1 = _positive(gamma1, "gamma1")
+    g1 = positive("gamma1", gamma1)
     a = _alpha(alpha)
-    x = _finite(x0, "x0")
+    x = finite("x0", x0)
     b = a / (2.0 - a)
     return a / (a - b) * (g1 * a / (b + 1.0)) ** (-b / a) * abs(x) ** ((a - b) / a)
 
@@ -221,8 +200,8 @@ def design_2tsm(alpha: AlphaLike, t_conv: float, x0: float) -> TwoTSMDesign:
     :raises ValueError: naming the argument that is out of range.
     """
     a = _alpha(alpha)
-    tc = _positive(t_conv, "t_conv")
-    x = _finite(x0, "x0", nonzero=True)
+    tc = positive("t_conv", t_conv)
+    x = finite("x0", x0, nonzero=True)
     b = a / (2.0 - a)
     k = (tc * (a - b) / a * abs(x) ** (-(a - b) / a)) ** (-a / b)
     gamma1 = k * (b + 1.0) / a
@@ -311,15 +290,15 @@ def simulate_convergence(
     :param tol: relative tolerance of the zero criterion above, in (0, 1).
     :param t_max: give up after this time in s (``time = inf``), finite and > 0.
     """
-    g1 = _positive(gamma1, "gamma1")
-    g2 = _positive(gamma2, "gamma2")
+    g1 = positive("gamma1", gamma1)
+    g2 = positive("gamma2", gamma2)
     a = _alpha(alpha)
-    x_init = _finite(x0, "x0")
-    v_init = initial_velocity(g1, a, x_init) if dx0 is None else _finite(dx0, "dx0")
+    x_init = finite("x0", x0)
+    v_init = initial_velocity(g1, a, x_init) if dx0 is None else finite("dx0", dx0)
     tol = float(tol)
     if not 0.0 < tol < 1.0:
         raise ValueError(f"tol must be in the open interval (0, 1), got {tol!r}")
-    t_max = _positive(t_max, "t_max")
+    t_max = positive("t_max", t_max)
 
     b = a / (2.0 - a)
     r = (2.0 - a) / (1.0 - a)  # weight of x; x' has weight r - 1 = 1/(1 - a)

@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from wheelchair_gym.control.dynamic import CONTROLLERS, DynamicController, SlidingModeController
-from wheelchair_gym.dynamics.model import SinusoidalDisturbance
-from wheelchair_gym.dynamics.params import PAYLOAD_RANGES, PayloadRange, RobotParams
+from wheelchair_gym.dynamics.model import BoundedDisturbance
+from wheelchair_gym.dynamics.params import PayloadRange
 from wheelchair_gym.dynamics.uncertainty import Envelope, UncertaintyBound, uncertainty_bound
+from wheelchair_gym.robots import RobotSpec
 
 CONTROLLER_NAMES: tuple[str, ...] = tuple(CONTROLLERS)
 
@@ -25,40 +27,31 @@ class SwitchingGains:
     eta: float
 
 
-# The motion each robot's default gains are designed for (assumptions, per channel [v, w]):
-# lab DDMR up to its top speed, 3 rad/s, 1 m/s^2, 6 rad/s^2; the wheelchair within the comfort
-# limit |a| <= 1 m/s^2 (DESIGN.md 4) and 1.5 rad/s. Jerks: each acceleration reached in 0.2 s.
-# A reference outside its envelope voids the bound; pass an Envelope.from_reference instead.
-DESIGN_ENVELOPES: dict[str, Envelope] = {
-    "lab_ddmr": Envelope(speed=(0.6, 3.0), accel=(1.0, 6.0), jerk=(5.0, 30.0)),
-    "power_wheelchair": Envelope(speed=(1.67, 1.5), accel=(1.0, 3.0), jerk=(5.0, 15.0)),
-}
-
-
 def switching_gains(
-    robot: RobotParams,
+    robot: RobotSpec,
     envelope: Envelope | None = None,
     payload_range: PayloadRange | None = None,
-    disturbance: SinusoidalDisturbance | None = None,
+    disturbances: Sequence[BoundedDisturbance] = (),
     eta: float = 0.2,
 ) -> SwitchingGains:
-    """Switching gains from the payload range's extremes and the envelope (thesis 4.8, 4.9);
-    ``envelope`` defaults to the robot's entry in :data:`DESIGN_ENVELOPES`."""
-    payload_range = payload_range or PAYLOAD_RANGES[robot.name]
-    envelope = envelope or DESIGN_ENVELOPES[robot.name]
+    """Switching gains from the payload range's extremes, the envelope and the disturbance's
+    bounds (thesis 4.8, 4.9; docs/equations.md §6); ``envelope`` and ``payload_range`` default
+    to the robot spec's."""
+    payload_range = payload_range or robot.payload_range
+    envelope = envelope or robot.envelope
+    params = robot.params
     if not (np.isfinite(eta) and eta > 0):
         raise ValueError(f"eta must be finite and > 0, got {eta}")
-    truths = [robot.rigid_body(p) for p in payload_range.extremes()]
-    amp = rate = (0.0, 0.0)
-    if disturbance is not None:
-        amp, rate = disturbance.amplitude(), disturbance.rate_amplitude()
-    bound = uncertainty_bound(robot.rigid_body(payload_range.nominal), truths, envelope, amp, rate)
+    truths = [params.rigid_body(p) for p in payload_range.extremes()]
+    amp = sum((d.amplitude() for d in disturbances), np.zeros(2))
+    rate = sum((d.rate_amplitude() for d in disturbances), np.zeros(2))
+    bound = uncertainty_bound(params.rigid_body(payload_range.nominal), truths, envelope, amp, rate)
     return SwitchingGains(bound.rho + eta, bound.rho_rate + eta, bound, eta)
 
 
 def make_controller(
     name: str,
-    robot: RobotParams,
+    robot: RobotSpec,
     dt: float,
     *,
     gains: SwitchingGains | None = None,
@@ -78,15 +71,15 @@ def make_controller(
         raise ValueError(
             f"unknown controller {name!r}; choose one of {list(CONTROLLER_NAMES)}"
         ) from None
-    payload_range = payload_range or PAYLOAD_RANGES[robot.name]
+    payload_range = payload_range or robot.payload_range
     options = {**spec.fixed, **kwargs}
     if issubclass(spec.cls, SlidingModeController) and "switching_gain" not in options:
         gains = gains or switching_gains(robot, payload_range=payload_range)
         options["switching_gain"] = (
             gains.second_order if spec.cls.integral_switching else gains.first_order
         )
-    nominal = robot.rigid_body(payload_range.nominal)
+    nominal = robot.params.rigid_body(payload_range.nominal)
     try:
-        return spec.cls(nominal, robot.torque_limit, dt, **options)
+        return spec.cls(nominal, robot.params.torque_limit, dt, **options)
     except TypeError as exc:
         raise ValueError(f"bad keyword argument for controller {name!r}: {exc}") from None

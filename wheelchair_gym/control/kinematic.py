@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wheelchair_gym.trajectories import ReferenceSample
+from wheelchair_gym.validation import positive
 
 
 def wrap_angle(a: np.ndarray) -> np.ndarray:
@@ -39,27 +40,22 @@ class KinematicController(abc.ABC):
     ) -> VelocityCommand: ...
 
 
-def _positive(name: str, value: float) -> float:
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be finite and > 0, got {value}")
-    return float(value)
-
-
 class ThesisPLaw(KinematicController):
     """Thesis (4.1)-(4.2): ``v_ref = Kv d_e``, ``w_ref = Kw wrap(atan2(y_e, x_e) - theta)``.
 
     The thesis writes the bearing ``atan2(y_e, x_e)`` itself as the heading error; relative to
-    the heading theta is what makes it a controller (DESIGN.md 3). Within ``capture_radius`` of the
-    reference point the bearing is undefined; there the law steers to the reference heading
-    instead (blended smoothly), so the robot stops at the path's end without spinning.
+    the heading theta is what makes it a controller (docs/equations.md §7). Within
+    ``capture_radius`` of the reference point the bearing is undefined; there the law steers to
+    the reference heading instead (blended smoothly), so the robot stops at the path's end
+    without spinning.
     """
 
     name = "thesis-p"
 
     def __init__(self, kv: float = 2.0, kw: float = 4.0, capture_radius: float = 0.02) -> None:
-        self.kv = _positive("kv", kv)
-        self.kw = _positive("kw", kw)
-        self.capture_radius = _positive("capture_radius", capture_radius)
+        self.kv = positive("kv", kv)
+        self.kw = positive("kw", kw)
+        self.capture_radius = positive("capture_radius", capture_radius)
 
     def __call__(self, pose, qd, ref):
         x, y, th = pose[:, 0], pose[:, 1], pose[:, 2]
@@ -103,9 +99,9 @@ class KanayamaLaw(KinematicController):
     name = "kanayama"
 
     def __init__(self, kx: float = 3.0, ky: float = 25.0, kth: float = 8.0) -> None:
-        self.kx = _positive("kx", kx)
-        self.ky = _positive("ky", ky)
-        self.kth = _positive("kth", kth)
+        self.kx = positive("kx", kx)
+        self.ky = positive("ky", ky)
+        self.kth = positive("kth", kth)
 
     def __call__(self, pose, qd, ref):
         x, y, th = pose[:, 0], pose[:, 1], pose[:, 2]
@@ -124,9 +120,3 @@ class KanayamaLaw(KinematicController):
         dv_cmd = ref.dv * np.cos(eth) - ref.v * np.sin(eth) * deth + self.kx * dex
         dw_cmd = ref.dw + ref.dv * lateral + ref.v * (self.ky * dey + self.kth * np.cos(eth) * deth)
         return VelocityCommand(qd=np.stack([v_cmd, w_cmd], -1), qdd=np.stack([dv_cmd, dw_cmd], -1))
-
-
-KINEMATIC_CONTROLLERS: dict[str, type[KinematicController]] = {
-    "kanayama": KanayamaLaw,
-    "thesis-p": ThesisPLaw,
-}

@@ -9,7 +9,7 @@ Powers are sign-preserving everywhere (:func:`spow`): the thesis writes ``x^(q/p
 ``p, q``, which is real for negative ``x``; ``sign(x)*|x|**(q/p)`` is the same function and
 works for any real exponent.
 
-Equation numbers refer to the thesis (sections 2.1.3, 3.1 and 3.2); see ``DESIGN.md`` section 3.
+Equation numbers refer to the thesis (sections 2.1.3, 3.1 and 3.2); see docs/equations.md §2-3.
 """
 
 from __future__ import annotations

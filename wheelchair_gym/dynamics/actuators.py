@@ -60,31 +60,6 @@ class MotorParams:
                 raise ValueError(f"MotorParams.{name} must be finite and > 0, got {value!r}")
 
 
-# Assumptions: a 12 V gearmotor sized for the thesis robot (stall ~2.9 N m at the wheel, no-load
-# wheel speed 20 rad/s = 1.2 m/s on a 6 cm wheel).
-LAB_DDMR_MOTOR = MotorParams(
-    resistance=2.0,
-    inductance=1.5e-3,
-    kt=0.02,
-    ke=0.02,
-    gear_ratio=30.0,
-    efficiency=0.8,
-    supply_voltage=12.0,
-    current_limit=5.0,
-)
-# Assumptions: a 24 V wheelchair motor (peak ~100 N m at 60 A, no-load 12.5 rad/s = 2.1 m/s).
-POWER_WHEELCHAIR_MOTOR = MotorParams(
-    resistance=0.3,
-    inductance=5e-4,
-    kt=0.06,
-    ke=0.06,
-    gear_ratio=32.0,
-    efficiency=0.85,
-    supply_voltage=24.0,
-    current_limit=60.0,
-)
-
-
 @dataclass
 class DCMotorActuator:
     """Torque command -> current reference -> deadbeat current loop.

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
@@ -131,6 +132,15 @@ class DDMRModel:
         return np.stack([(v + w * L), (v - w * L)], -1) / self.wheel_radius[:, None]
 
 
+class BoundedDisturbance(Protocol):
+    """A disturbance whose generalised force the switching gains are sized for
+    (docs/equations.md §6): per channel [F, T], a bound of its size and of its rate."""
+
+    def amplitude(self) -> np.ndarray: ...
+
+    def rate_amplitude(self) -> np.ndarray: ...
+
+
 @dataclass(frozen=True)
 class SinusoidalDisturbance:
     """``d(t) = [F sin(2 pi f t), T sin(2 pi f t + phase)]``: a bounded, smooth push and twist.
@@ -146,6 +156,11 @@ class SinusoidalDisturbance:
     def __call__(self, t: float) -> np.ndarray:
         arg = 2 * np.pi * self.frequency * t
         return np.array([self.force * np.sin(arg), self.moment * np.sin(arg + self.phase)])
+
+    def batched(self, t: np.ndarray) -> np.ndarray:
+        """``d`` at each robot's time ``t`` (n,), shape (n, 2)."""
+        arg = 2 * np.pi * self.frequency * t
+        return np.stack([self.force * np.sin(arg), self.moment * np.sin(arg + self.phase)], -1)
 
     def amplitude(self) -> np.ndarray:
         """max |d| per channel."""
@@ -163,7 +178,8 @@ class AnalyticPlant:
     :param model: the true model of each robot.
     :param disturbance: d(t) added to the generalised force, or None.
     :param rolling_resistance: Crr; each wheel gets ``-Crr (m g / 2) R tanh(phi'/0.05)``, a
-        smoothed Coulomb rolling-resistance torque (DESIGN.md 4: Crr ~ 0.01-0.02).
+        smoothed Coulomb rolling-resistance torque (docs/equations.md §10; Crr ~ 0.01-0.02,
+        docs/robots.md §7).
     """
 
     model: DDMRModel

@@ -4,8 +4,7 @@ Conventions: body frame x forward, y left, z up, origin at the drive-axle midpoi
 position is given relative to the robot's payload reference point (the lab DDMR's body centre,
 the wheelchair's seat centre), so "5 cm to the left" is ``Payload(3.5, offset_y=0.05)``.
 
-Every number that is an assumption says so next to it. Sources: thesis 4.5.2 (lab DDMR geometry),
-DESIGN.md section 4 (wheelchair geometry, masses, limits).
+The values of each robot are in :mod:`wheelchair_gym.robots` (sources: docs/robots.md).
 """
 
 from __future__ import annotations
@@ -65,8 +64,6 @@ class RobotParams:
     :param caster_x: m, caster contact points ahead of the axle (negative: behind).
     :param caster_half_track: m, lateral half spacing of the casters (0 for a single caster).
     :param torque_limit: N m, continuous wheel torque limit (the controllers saturate here).
-    :param max_speed: m/s, top forward speed.
-    :param supply_voltage: V, battery voltage (DC-motor actuator limit).
     """
 
     name: str
@@ -83,8 +80,6 @@ class RobotParams:
     caster_x: float
     caster_half_track: float
     torque_limit: float
-    max_speed: float
-    supply_voltage: float
 
     def __post_init__(self) -> None:
         positive = (
@@ -95,8 +90,6 @@ class RobotParams:
             "chassis_mass",
             "chassis_inertia_zz",
             "torque_limit",
-            "max_speed",
-            "supply_voltage",
         )
         for name in positive:
             value = getattr(self, name)
@@ -172,70 +165,6 @@ class RigidBody:
     wheel_spin_inertia: float
 
 
-LAB_DDMR = RobotParams(
-    name="lab_ddmr",
-    wheel_radius=0.06,  # thesis 4.5.2
-    half_track=0.1175,  # thesis 4.5.2: wheelbase 23.5 cm
-    wheel_mass=0.15,  # assumption: 12 cm rubber wheel with hub
-    # assumption: 0.15 kg disc 0.5 m r^2 = 2.7e-4 plus a 1:30 gearmotor rotor (~1e-6 * 900)
-    wheel_spin_inertia=1.2e-3,
-    chassis_mass=2.5,  # assumption: 20 cm aluminium cube, 2 gearmotors, 12 V 6 Ah battery
-    chassis_cog_x=0.03,  # assumption: axle 3 cm behind the body centre, caster in front
-    chassis_inertia_zz=2.5 * (0.2**2 + 0.2**2) / 12,  # uniform 20 cm cube, m (a^2+b^2)/12
-    chassis_cog_height=0.10,  # body centre
-    payload_origin_x=0.03,  # payload reference: the body centre
-    payload_max_offset=0.10,  # the deck is 20 x 20 cm
-    caster_x=0.13,  # one caster 10 cm ahead of the body centre
-    caster_half_track=0.0,
-    torque_limit=1.5,  # assumption: 12 V gearmotor, ~3 N m stall, half of it continuous
-    max_speed=0.6,  # assumption
-    supply_voltage=12.0,  # thesis 4.5.2
-)
-
-POWER_WHEELCHAIR = RobotParams(
-    name="power_wheelchair",
-    wheel_radius=0.17,  # RIC/NURIC wheelchair URDF
-    half_track=0.27,  # track 0.54 m, same model
-    wheel_mass=3.0,  # assumption: pneumatic 14" drive wheel with hub
-    # assumption: rim-heavy wheel 0.7 m r^2 ~ 0.06 plus a 1:18 motor rotor (~3e-4 * 324 ~ 0.1)
-    wheel_spin_inertia=0.16,
-    chassis_mass=70.0,  # DESIGN.md 4: chassis + 2 x 12 V batteries ~70 kg
-    chassis_cog_x=0.20,  # assumption: batteries between the drive axle and the casters
-    # sum of the URDF's chassis parts (frame, batteries, seat, casters) about their CoG, see
-    # assets/power_wheelchair.urdf; a uniform 0.9 x 0.6 m box would give 6.8
-    chassis_inertia_zz=5.3536,
-    chassis_cog_height=0.30,  # assumption
-    payload_origin_x=0.22,  # assumption: seat centre 22 cm ahead of the drive axle
-    payload_max_offset=0.15,  # DESIGN.md 4: user CoG up to 15 cm off nominal
-    caster_x=0.58,  # DESIGN.md 4: casters ~0.58 m from the drive axle
-    caster_half_track=0.24,  # assumption
-    torque_limit=40.0,  # DESIGN.md 4: 25-40 N m continuous per wheel
-    max_speed=1.67,  # DESIGN.md 4: 6 km/h
-    supply_voltage=24.0,  # DESIGN.md 4
-)
-
-PRESETS: dict[str, RobotParams] = {p.name: p for p in (LAB_DDMR, POWER_WHEELCHAIR)}
-
-
-# Assumptions for a seated user: CoG 0.75 m above the floor (seat at 0.5 m, trunk CoG ~0.25 m
-# above it); yaw inertia of a 0.4 x 0.45 m box of the same mass, m (a^2 + b^2) / 12.
-USER_COG_HEIGHT = 0.75
-USER_INERTIA_PER_KG = (0.4**2 + 0.45**2) / 12
-
-
-def seated_user(mass: float, offset_x: float = 0.0, offset_y: float = 0.0) -> Payload:
-    """A seated wheelchair user as a payload (see USER_COG_HEIGHT, USER_INERTIA_PER_KG)."""
-    return Payload(mass, offset_x, offset_y, USER_COG_HEIGHT, mass * USER_INERTIA_PER_KG)
-
-
-def get_robot(name: str) -> RobotParams:
-    """Look up a preset by name."""
-    try:
-        return PRESETS[name]
-    except KeyError:
-        raise ValueError(f"unknown robot {name!r}; choose one of {sorted(PRESETS)}") from None
-
-
 @dataclass(frozen=True)
 class PayloadRange:
     """The randomisation range of a robot's payload, as absolute values (not offsets).
@@ -276,17 +205,3 @@ class PayloadRange:
                     self.payload(m, self.max_offset * math.cos(a), self.max_offset * math.sin(a))
                 )
         return out
-
-
-PAYLOAD_RANGES: dict[str, PayloadRange] = {
-    # Thesis 4.5.2: a 3.5 kg load at the centre or 5 cm to the left; nominal model empty.
-    "lab_ddmr": PayloadRange(mass=(0.0, 3.5), max_offset=0.05, nominal=Payload(), height=0.25),
-    # Thesis 2.2.4: user 50-100 kg, CoG up to 15 cm off; the nominal model assumes 75 kg centred.
-    "power_wheelchair": PayloadRange(
-        mass=(50.0, 100.0),
-        max_offset=0.15,
-        nominal=seated_user(75.0),
-        height=USER_COG_HEIGHT,
-        inertia_per_kg=USER_INERTIA_PER_KG,
-    ),
-}

@@ -1,8 +1,10 @@
 """Physics backends behind the tracking envs: one interface, two simulators.
 
-``AnalyticBackend`` integrates the DDMR model (thesis 2.16, lateral CoG generalisation) for N
-robots in one batched numpy call; ``PybulletBackend`` drives one URDF robot in its own PyBullet
-client. Both advance one control period per ``step`` and report a :class:`Measurement`.
+``AnalyticBackend`` integrates the DDMR model (thesis 2.16, lateral CoG generalisation;
+docs/equations.md §4) for N robots in one batched numpy call; ``PybulletBackend``
+(:mod:`wheelchair_gym.envs.pybullet_backend`) drives one URDF robot in its own PyBullet client.
+Both advance one control period per ``step`` and report the true :class:`PlantState`, which only
+the sensors and the metrics read.
 """
 
 from __future__ import annotations
@@ -12,14 +14,19 @@ from typing import Protocol
 
 import numpy as np
 
-from wheelchair_gym.dynamics.model import AnalyticPlant, DDMRModel, initial_state
+from wheelchair_gym.dynamics.model import (
+    AnalyticPlant,
+    DDMRModel,
+    SinusoidalDisturbance,
+    initial_state,
+)
 from wheelchair_gym.dynamics.params import GRAVITY, Payload, RigidBody, RobotParams
-from wheelchair_gym.sim.stability import FloorPolygonMargin, support_points
+from wheelchair_gym.dynamics.stability import FloorPolygonMargin, support_points
 from wheelchair_gym.trajectories import Trajectory
 
 
 @dataclass(frozen=True)
-class Measurement:
+class PlantState:
     """True state of n robots: ``pose`` (n, 3) of the axle midpoint, body velocities ``qd``
     (n, 2) = [v, w], ``wheel_speeds`` (n, 2) [right, left] rad/s, force-angle stability
     ``margin`` (n,) and ``tipped`` (n,) bool."""
@@ -38,9 +45,9 @@ class Backend(Protocol):
         self, rows: np.ndarray, payloads: list[Payload], friction: np.ndarray, pose: tuple
     ) -> None: ...
 
-    def step(self, torque: np.ndarray, push: np.ndarray) -> None: ...
+    def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None: ...
 
-    def measure(self) -> Measurement: ...
+    def true_state(self) -> PlantState: ...
 
     def close(self) -> None: ...
 
@@ -48,8 +55,10 @@ class Backend(Protocol):
 class AnalyticBackend:
     """N robots on the analytic model; floor friction is ignored (no slip in the model).
 
-    :param push: the world-frame horizontal force (n, 2) on each CoG, held over a control step,
-        enters as the generalised force ``[f . heading, b_x f_y' - b_y f_x']`` (body frame).
+    ``step`` takes the world-frame horizontal push (n, 2) on each CoG, held over a control
+    step, which enters as the generalised force ``[f . heading, b_x f_y' - b_y f_x']`` (body
+    frame), and each robot's episode time ``t`` (n,) at the step's start, at which the optional
+    sinusoidal ``disturbance`` (a generalised force, thesis 4.5.2) is evaluated.
     """
 
     def __init__(
@@ -59,8 +68,10 @@ class AnalyticBackend:
         control_dt: float,
         substeps: int,
         rolling_resistance: float,
+        disturbance: SinusoidalDisturbance | None = None,
     ) -> None:
         self.robot, self.n = robot, n
+        self.disturbance = disturbance
         self.h = control_dt / substeps
         self.substeps = substeps
         self.bodies: list[RigidBody] = [robot.rigid_body()] * n
@@ -71,6 +82,7 @@ class AnalyticBackend:
         self.plant = AnalyticPlant(self.model, self._push_force, rolling_resistance)
         self.state = initial_state(n, (0.0, 0.0, 0.0))
         self._push = np.zeros((n, 2))
+        self._t = np.zeros(n)
         self._qdd = np.zeros((n, 2))
 
     def _sync_cog(self, rows: np.ndarray) -> None:
@@ -79,8 +91,11 @@ class AnalyticBackend:
             self.cog[i] = (b.cog_x, b.cog_y, b.cog_z)
         self._margin.prepare(self.cog)
 
-    def _push_force(self, t: float) -> np.ndarray:
-        return self._push
+    def _push_force(self, tau: float) -> np.ndarray:
+        """The generalised disturbance ``tau`` s into the control step."""
+        if self.disturbance is None:
+            return self._push
+        return self._push + self.disturbance.batched(self._t + tau)
 
     def reset_rows(self, rows, payloads, friction, pose) -> None:
         rows = np.asarray(rows)
@@ -93,21 +108,18 @@ class AnalyticBackend:
         self.state[rows] = initial_state(len(rows), pose)
         self._qdd[rows] = 0.0
 
-    def step(self, torque: np.ndarray, push: np.ndarray) -> None:
+    def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
+        self._t = t
         th = self.state[:, 2]
         c, s = np.cos(th), np.sin(th)
         fx = c * push[:, 0] + s * push[:, 1]
         fy = -s * push[:, 0] + c * push[:, 1]
         self._push = np.stack([fx, self.cog[:, 0] * fy - self.cog[:, 1] * fx], -1)
-        for _ in range(self.substeps):
-            self.state = self.plant.step(self.state, torque, 0.0, self.h)
-        self._qdd = self.plant.acceleration(self.state, torque, 0.0)
+        for j in range(self.substeps):
+            self.state = self.plant.step(self.state, torque, j * self.h, self.h)
+        self._qdd = self.plant.acceleration(self.state, torque, self.substeps * self.h)
 
-    @property
-    def control_dt(self) -> float:
-        return self.h * self.substeps
-
-    def measure(self) -> Measurement:
+    def true_state(self) -> PlantState:
         qd = self.state[:, 3:5].copy()
         v, w = qd[:, 0], qd[:, 1]
         dv, dw = self._qdd[:, 0], self._qdd[:, 1]
@@ -118,7 +130,7 @@ class AnalyticBackend:
         mass = self.model.normal_load / GRAVITY
         force = mass[:, None] * np.stack([-ax, -ay, np.full_like(ax, -GRAVITY)], -1)
         margin = self._margin(force)
-        return Measurement(
+        return PlantState(
             pose=self.state[:, :3].copy(),
             qd=qd,
             wheel_speeds=self.model.wheel_speeds(qd),

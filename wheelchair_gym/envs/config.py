@@ -1,7 +1,9 @@
-"""Validated configuration of the tracking tasks (DESIGN.md 5): every keyword argument of the envs.
+"""Validated configuration of the tracking tasks: every keyword argument of the envs
+(docs/architecture.md §4).
 
 Each wrong value raises ValueError naming the argument and the allowed values, before any physics
-is created.
+is created. :func:`env_config` is the one place where an env id's registered defaults and the
+caller's keyword arguments are merged.
 """
 
 from __future__ import annotations
@@ -10,12 +12,18 @@ import math
 from dataclasses import dataclass, field, fields
 
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
-from wheelchair_gym.dynamics.params import PAYLOAD_RANGES, PRESETS, Payload, PayloadRange
+from wheelchair_gym.dynamics.model import SinusoidalDisturbance
+from wheelchair_gym.dynamics.params import Payload, PayloadRange
+from wheelchair_gym.envs import ENV_IDS
+from wheelchair_gym.robots import ROBOTS, RobotSpec
 from wheelchair_gym.trajectories import TRAJECTORY_NAMES, Trajectory, make_trajectory
+from wheelchair_gym.validation import choice, number, pair
 
 BACKENDS = ("pybullet", "analytic")
 ACTION_MODES = ("torque", "residual", "velocity")
 RENDER_MODES = ("rgb_array", "human")
+POLICY_KEYS = ("action_mode", "base_controller", "residual_fraction")
+"""Env keywords that belong to the policy being evaluated (how it acts), not to the scenario."""
 
 
 @dataclass(frozen=True)
@@ -46,6 +54,7 @@ class TrackingConfig:
     cross_slope: float = 0.0
     rolling_resistance: float = 0.015
     push: PushConfig = PushConfig()
+    disturbance: SinusoidalDisturbance | None = None
     sensor_noise: float = 0.0
     actuation_delay: int = 0
     control_rate: float = 100.0
@@ -65,12 +74,16 @@ class TrackingConfig:
         return int(round(self.physics_rate / self.control_rate))
 
     @property
-    def robot_params(self):
-        return PRESETS[self.robot]
+    def robot_spec(self) -> RobotSpec:
+        return ROBOTS[self.robot]
 
     @property
     def payload_range_resolved(self) -> PayloadRange:
-        return self.payload_range or PAYLOAD_RANGES[self.robot]
+        return self.payload_range or self.robot_spec.payload_range
+
+    @property
+    def max_tracking_error_resolved(self) -> float:
+        return self.max_tracking_error or self.robot_spec.max_tracking_error
 
     def make_trajectory(self) -> Trajectory:
         return make_trajectory(self.trajectory, **self.trajectory_kwargs)
@@ -82,39 +95,13 @@ class TrackingConfig:
         )
 
 
-def _choice(name: str, value: object, allowed: tuple) -> None:
-    if value not in allowed:
-        raise ValueError(f"{name}={value!r} is not allowed; choose one of {list(allowed)}")
-
-
-def _number(name: str, value: object, low: float, high: float = math.inf, *, open_low=False):
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-    if ok:
-        ok = (value > low if open_low else value >= low) and value <= high
-    if not ok:
-        bracket = "(" if open_low else "["
-        raise ValueError(f"{name} must be a number in {bracket}{low}, {high}], got {value!r}")
-    return float(value)
-
-
-def _pair(name: str, value: object, low: float, high: float) -> tuple[float, float]:
-    if isinstance(value, (int, float)):
-        value = (value, value)
-    if not (isinstance(value, (tuple, list)) and len(value) == 2):
-        raise ValueError(f"{name} must be a number or a (low, high) pair, got {value!r}")
-    lo, hi = (_number(name, v, low, high) for v in value)
-    if lo > hi:
-        raise ValueError(f"{name} must be a (low, high) pair with low <= high, got {value!r}")
-    return (lo, hi)
-
-
 def _payload_from_dict(values: dict, robot: str) -> Payload:
     """A payload of the robot's kind (its CoG height and yaw inertia per kg, e.g. a seated user)
     with the given mass and offsets; ``height`` and ``inertia_zz`` may be given to override."""
-    _choice("robot", robot, tuple(PRESETS))
+    choice("robot", robot, tuple(ROBOTS))
     for key, value in values.items():
-        _number(f"payload.{key}", value, -math.inf)
-    kind = PAYLOAD_RANGES[robot]
+        number(f"payload.{key}", value, -math.inf)
+    kind = ROBOTS[robot].payload_range
     base = kind.payload(
         float(values.get("mass", kind.nominal.mass)),
         float(values.get("offset_x", 0.0)),
@@ -129,13 +116,32 @@ def _payload_from_dict(values: dict, robot: str) -> Payload:
     )
 
 
+def registered_kwargs(env_id: str, **overrides) -> dict:
+    """The keyword arguments of ``env_id``: its registered defaults, then ``overrides``."""
+    if env_id not in ENV_IDS:
+        raise ValueError(
+            f"env_id={env_id!r} is not a wheelchair_gym env; choose one of {list(ENV_IDS)}"
+        )
+    return {**ENV_IDS[env_id], **overrides}
+
+
+def env_config(env_id: str, **overrides) -> TrackingConfig:
+    """The validated config of ``env_id`` with ``overrides`` (what ``gym.make`` builds)."""
+    return make_config(**registered_kwargs(env_id, **overrides))
+
+
 def make_config(**kwargs) -> TrackingConfig:
     """Validate keyword arguments into a :class:`TrackingConfig`."""
     known = {f.name for f in fields(TrackingConfig)}
     unknown = sorted(set(kwargs) - known)
     if unknown:
         raise ValueError(f"unknown keyword argument(s) {unknown}; accepted: {sorted(known)}")
-    for name, cls in (("push", PushConfig), ("payload", Payload)):
+    dict_kwargs = (
+        ("push", PushConfig),
+        ("payload", Payload),
+        ("disturbance", SinusoidalDisturbance),
+    )
+    for name, cls in dict_kwargs:
         if isinstance(kwargs.get(name), dict):
             allowed = {f.name for f in fields(cls)}
             bad = sorted(set(kwargs[name]) - allowed)
@@ -145,25 +151,30 @@ def make_config(**kwargs) -> TrackingConfig:
         kwargs["payload"] = _payload_from_dict(kwargs["payload"], kwargs.get("robot", "lab_ddmr"))
     if isinstance(kwargs.get("push"), dict):
         kwargs["push"] = PushConfig(**kwargs["push"])
+    if isinstance(kwargs.get("disturbance"), dict):
+        d = kwargs["disturbance"]
+        for key, value in d.items():
+            number(f"disturbance.{key}", value, -1e4, 1e4)
+        kwargs["disturbance"] = SinusoidalDisturbance(**{k: float(v) for k, v in d.items()})
     cfg = TrackingConfig(**kwargs)
-    _choice("robot", cfg.robot, tuple(PRESETS))
-    _choice("backend", cfg.backend, BACKENDS)
-    _choice("trajectory", cfg.trajectory, TRAJECTORY_NAMES)
-    _choice("action_mode", cfg.action_mode, ACTION_MODES)
-    _choice("base_controller", cfg.base_controller, CONTROLLER_NAMES)
-    _choice("render_mode", cfg.render_mode, (None, *RENDER_MODES))
+    choice("robot", cfg.robot, tuple(ROBOTS))
+    choice("backend", cfg.backend, BACKENDS)
+    choice("trajectory", cfg.trajectory, TRAJECTORY_NAMES)
+    choice("action_mode", cfg.action_mode, ACTION_MODES)
+    choice("base_controller", cfg.base_controller, CONTROLLER_NAMES)
+    choice("render_mode", cfg.render_mode, (None, *RENDER_MODES))
     if not isinstance(cfg.trajectory_kwargs, dict):
         raise ValueError(f"trajectory_kwargs must be a dict, got {cfg.trajectory_kwargs!r}")
     cfg.make_trajectory()  # raises ValueError naming a bad trajectory kwarg
-    rate = _number("control_rate", cfg.control_rate, 0, 10_000, open_low=True)
-    physics = _number("physics_rate", cfg.physics_rate, 0, 100_000, open_low=True)
+    rate = number("control_rate", cfg.control_rate, 0, 10_000, open_low=True)
+    physics = number("physics_rate", cfg.physics_rate, 0, 100_000, open_low=True)
     ratio = physics / rate
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
         raise ValueError(
             f"physics_rate ({physics} Hz) must be a whole multiple of control_rate ({rate} Hz); "
             f"e.g. control_rate=100 with physics_rate=1000"
         )
-    robot = PRESETS[cfg.robot]
+    robot = cfg.robot_spec.params
     prange = cfg.payload_range_resolved
     if prange.max_offset > robot.payload_max_offset:
         raise ValueError(
@@ -172,33 +183,45 @@ def make_config(**kwargs) -> TrackingConfig:
         )
     if cfg.payload is not None:
         robot.check_payload(cfg.payload)
-    object.__setattr__(cfg, "floor_friction", _pair("floor_friction", cfg.floor_friction, 0.05, 2))
+    object.__setattr__(cfg, "floor_friction", pair("floor_friction", cfg.floor_friction, 0.05, 2))
     limit = math.atan(1 / 12)
-    _number("slope", cfg.slope, -limit, limit)
-    _number("cross_slope", cfg.cross_slope, -limit, limit)
-    _number("rolling_resistance", cfg.rolling_resistance, 0.0, 0.1)
-    _number("sensor_noise", cfg.sensor_noise, 0.0, 10.0)
+    number("slope", cfg.slope, -limit, limit)
+    number("cross_slope", cfg.cross_slope, -limit, limit)
+    number("rolling_resistance", cfg.rolling_resistance, 0.0, 0.1)
+    number("sensor_noise", cfg.sensor_noise, 0.0, 10.0)
     if not isinstance(cfg.actuation_delay, int) or not 0 <= cfg.actuation_delay <= 100:
         raise ValueError(
             f"actuation_delay must be an integer number of control steps in [0, 100], "
             f"got {cfg.actuation_delay!r}"
         )
     if cfg.episode_length is not None:
-        _number("episode_length", cfg.episode_length, 0, 3600, open_low=True)
+        number("episode_length", cfg.episode_length, 0, 3600, open_low=True)
     if cfg.duration * rate > 2_000_000:
         raise ValueError(
             f"episode_length x control_rate = {cfg.duration * rate:.0f} control steps; at most "
             "2,000,000 per episode (lower episode_length or control_rate)"
         )
-    _number("residual_fraction", cfg.residual_fraction, 0, 1, open_low=True)
-    _number("velocity_error_weight", cfg.velocity_error_weight, 0.0, 100.0)
+    number("residual_fraction", cfg.residual_fraction, 0, 1, open_low=True)
+    number("velocity_error_weight", cfg.velocity_error_weight, 0.0, 100.0)
     if cfg.max_tracking_error is not None:
-        _number("max_tracking_error", cfg.max_tracking_error, 0, 100, open_low=True)
+        number("max_tracking_error", cfg.max_tracking_error, 0, 100, open_low=True)
     if not isinstance(cfg.push, PushConfig):
         raise ValueError(f"push must be a PushConfig, got {cfg.push!r}")
-    _number("push.rate", cfg.push.rate, 0.0, 10.0)
-    _pair("push.force", cfg.push.force, 0.0, 1000.0)
-    _number("push.duration", cfg.push.duration, 0.0, 5.0, open_low=True)
+    number("push.rate", cfg.push.rate, 0.0, 10.0)
+    pair("push.force", cfg.push.force, 0.0, 1000.0)
+    number("push.duration", cfg.push.duration, 0.0, 5.0, open_low=True)
+    if cfg.disturbance is not None:
+        if not isinstance(cfg.disturbance, SinusoidalDisturbance):
+            raise ValueError(
+                f"disturbance must be a dict (force, moment, frequency, phase) or a "
+                f"SinusoidalDisturbance, got {cfg.disturbance!r}"
+            )
+        number("disturbance.frequency", cfg.disturbance.frequency, 0.0, 100.0, open_low=True)
+        if cfg.backend != "analytic":
+            raise ValueError(
+                "disturbance (a generalised force on the model's [v, w] channels) needs "
+                "backend='analytic'; on PyBullet use push"
+            )
     if cfg.backend == "analytic" and (cfg.slope or cfg.cross_slope):
         raise ValueError(
             "slope and cross_slope need backend='pybullet' (the analytic model is flat)"

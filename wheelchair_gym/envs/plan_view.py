@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from wheelchair_gym.trajectories import Trajectory  # noqa: E402
+from wheelchair_gym.trajectories import Trajectory
 
 
 def plan_view(
@@ -17,7 +15,9 @@ def plan_view(
     """RGB image (H, W, 3) uint8: the reference path, the reference point at ``t`` and the
     robot at ``pose = (x, y, theta)`` as an arrow."""
     width, height = size
-    fig = plt.figure(figsize=(width / 80, height / 80), dpi=80)
+    # An Agg canvas of its own: no pyplot, so the user's matplotlib backend is left alone.
+    fig = Figure(figsize=(width / 80, height / 80), dpi=80)
+    FigureCanvasAgg(fig)
     ax = fig.add_axes((0, 0, 1, 1))
     ref = trajectory.sample(np.linspace(0.0, trajectory.duration, 400))
     ax.plot(ref.x, ref.y, "k--", lw=1)
@@ -36,6 +36,4 @@ def plan_view(
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_axis_off()
     fig.canvas.draw()
-    image = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
-    plt.close(fig)
-    return image
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()

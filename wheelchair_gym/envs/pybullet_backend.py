@@ -1,12 +1,13 @@
-"""The PyBullet backend: one URDF robot in its own physics client (:mod:`wheelchair_gym.sim`)."""
+"""The PyBullet backend: one URDF robot in its own physics client
+(:mod:`wheelchair_gym.pybullet_sim`, docs/pybullet.md)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from wheelchair_gym.envs.backends import Measurement
+from wheelchair_gym.envs.backends import PlantState
 from wheelchair_gym.envs.config import TrackingConfig
-from wheelchair_gym.sim.world import PybulletWorld
+from wheelchair_gym.pybullet_sim.world import PybulletWorld
 from wheelchair_gym.trajectories import Trajectory
 
 TIP_ANGLE = np.deg2rad(45.0)
@@ -22,7 +23,7 @@ class PybulletBackend:
         self.cfg = cfg
         self.substeps = cfg.substeps
         self.world = PybulletWorld(
-            cfg.robot_params, physics_dt=1.0 / cfg.physics_rate, gui=cfg.render_mode == "human"
+            cfg.robot_spec.params, physics_dt=1.0 / cfg.physics_rate, gui=cfg.render_mode == "human"
         )
 
     def reset_rows(self, rows, payloads, friction, pose) -> None:
@@ -35,7 +36,7 @@ class PybulletBackend:
             rolling_resistance=self.cfg.rolling_resistance,
         )
 
-    def step(self, torque: np.ndarray, push: np.ndarray) -> None:
+    def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
         pushing = bool(push[0, 0] or push[0, 1])
         force = np.array([push[0, 0], push[0, 1], 0.0])
         self.world.apply_wheel_torques(torque[0])  # held for every substep
@@ -44,10 +45,10 @@ class PybulletBackend:
                 self.world.apply_push(force)
             self.world.step()
 
-    def measure(self) -> Measurement:
+    def true_state(self) -> PlantState:
         s = self.world.state()
         tipped = max(abs(s.roll), abs(s.pitch)) > TIP_ANGLE
-        return Measurement(
+        return PlantState(
             pose=np.asarray(s.pose, dtype=float)[None],
             qd=np.array([[s.v, s.w]]),
             wheel_speeds=np.asarray(s.wheel_speeds, dtype=float)[None],

@@ -18,13 +18,23 @@ def make_backend(cfg: TrackingConfig, n: int = 1) -> Backend:
     """The backend ``cfg.backend`` for ``n`` robots (PyBullet: n = 1 only)."""
     if cfg.backend == "analytic":
         return AnalyticBackend(
-            cfg.robot_params, n, cfg.control_dt, cfg.substeps, cfg.rolling_resistance
+            cfg.robot_spec.params,
+            n,
+            cfg.control_dt,
+            cfg.substeps,
+            cfg.rolling_resistance,
+            cfg.disturbance,
         )
     from wheelchair_gym.envs.pybullet_backend import PybulletBackend
 
     if n != 1:
         raise ValueError("backend='pybullet' simulates one robot per env; use n=1")
     return PybulletBackend(cfg)
+
+
+def _first(value: np.ndarray):
+    """Robot 0's entry of a batched info array: an array copy, or a Python scalar."""
+    return value[0].copy() if value.ndim > 1 else value[0].item()
 
 
 def _spaces(core: TrackingCore) -> tuple[spaces.Box, spaces.Box]:
@@ -80,11 +90,17 @@ class TrackingEnv(gym.Env):
     1.0 m wheelchair); ``truncated`` at ``episode_length`` seconds.
 
     ## Info
-    ``t`` (s), ``pos_error`` (m, to the reference point), ``pose`` and ``reference_pose``
-    (``[x, y, theta]``), ``velocity`` (true ``[v, w]``), ``command`` (the ``[v, w]`` the inner
-    loop tracked), ``vel_error`` (their difference), ``wheel_speed`` (rad/s), ``torque`` (applied),
-    ``base_torque`` (the base controller's), ``stability_margin`` (N rad), ``tipped``,
-    ``payload_mass``, ``payload_offset_x``, ``payload_offset_y``.
+    Every step: ``t`` (s), ``pos_error`` (m, to the reference point), ``pose`` and
+    ``reference_pose`` (``[x, y, theta]``, the pose true), ``velocity`` (true ``[v, w]``),
+    ``command`` (the ``[v, w]`` the inner loop tracked), ``vel_error`` (their difference),
+    ``wheel_speed`` (rad/s), ``torque`` (applied), ``base_torque`` (the base controller's),
+    ``stability_margin`` (N rad), ``tipped``, ``payload_mass``, ``payload_offset_x``,
+    ``payload_offset_y``, and the reward's terms ``reward_tracking``, ``reward_torque_rate``,
+    ``reward_velocity`` (their sum is the reward).
+    The reset info: the task's constants ``torque_limit`` (N m), ``control_dt`` (s),
+    ``max_tracking_error`` (m), ``reference_peak_v`` (m/s), ``reference_peak_w`` (rad/s); the
+    payload drawn; and the initial ``t``, ``pose``, ``reference_pose``, ``velocity``,
+    ``wheel_speed``.
 
     ## Arguments
     ``robot`` (``lab_ddmr`` | ``power_wheelchair``), ``backend`` (``pybullet`` | ``analytic``),
@@ -95,6 +111,8 @@ class TrackingEnv(gym.Env):
     ``floor_friction`` (value or (low, high)), ``slope``/``cross_slope`` (rad, up to 1:12;
     PyBullet only),
     ``rolling_resistance`` (Crr), ``push`` (PushConfig or dict: rate, force range, duration),
+    ``disturbance`` (SinusoidalDisturbance or dict: force N, moment N m, frequency Hz, phase rad;
+    a generalised force on the model's channels, analytic backend only),
     ``sensor_noise`` (std of wheel speeds, rad/s), ``actuation_delay`` (control steps),
     ``control_rate``/``physics_rate`` (Hz; the second a multiple of the first),
     ``episode_length`` (s), ``residual_fraction``, ``max_tracking_error`` (m),
@@ -118,11 +136,10 @@ class TrackingEnv(gym.Env):
         super().reset(seed=seed)
         obs = self.core.reset_rows(np.array([0]), self.np_random)[0]
         self._needs_reset = False
-        return obs, self._payload_info()
-
-    def _payload_info(self) -> dict[str, float]:
         m, ox, oy = self.core.payload[0]
-        return {"payload_mass": m, "payload_offset_x": ox, "payload_offset_y": oy}
+        payload = {"payload_mass": m, "payload_offset_x": ox, "payload_offset_y": oy}
+        state = {k: _first(v) for k, v in self.core.state_info().items()}
+        return obs, {**self.core.task_info(), **payload, **state}
 
     def step(self, action):
         if self._needs_reset:
@@ -130,11 +147,11 @@ class TrackingEnv(gym.Env):
         res = self.core.step(np.asarray(action)[None], self.np_random)
         terminated, truncated = bool(res.terminated[0]), bool(res.truncated[0])
         self._needs_reset = terminated or truncated
-        info = {k: (v[0].copy() if v.ndim > 1 else v[0].item()) for k, v in res.info.items()}
+        info = {k: _first(v) for k, v in res.info.items()}
         return res.obs[0], float(res.reward[0]), terminated, truncated, info
 
     def render(self):
-        return self.backend.render(self.core.trajectory, float(self.core.t[0]))
+        return self.backend.render(self.core.reference.trajectory, float(self.core.t[0]))
 
     def close(self) -> None:
         self.backend.close()

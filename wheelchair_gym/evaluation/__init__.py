@@ -1,1 +1,1 @@
-"""Recording and scoring of closed-loop runs (DESIGN.md 6)."""
+"""Recording and scoring of closed-loop runs (README: evaluation and metrics)."""

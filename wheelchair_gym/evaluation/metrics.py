@@ -1,4 +1,5 @@
-"""Tracking, chattering, energy and safety metrics (DESIGN.md 6). Names and SI units are public API.
+"""Tracking, chattering, energy and safety metrics (formulas in README, "Evaluation").
+Names and SI units are public API.
 
 Signals are sampled at times ``t`` (T,) along axis 0; any trailing axes (robots, channels) are
 kept by the elementary functions, so each returns one value per trailing index.

@@ -17,10 +17,10 @@ import numpy as np
 from gymnasium import spaces
 
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
+from wheelchair_gym.envs.config import POLICY_KEYS
+from wheelchair_gym.evaluation.rollout import zero_action
 
 SB3_ALGORITHMS = ("PPO", "SAC", "TD3", "A2C", "DDPG")
-POLICY_ENV_KEYS = ("action_mode", "base_controller", "residual_fraction")
-"""Env keywords that belong to the policy (how it acts), not to the scenario."""
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,8 @@ class PolicySpec:
     :param label: the name in reports (controller name, model file stem, ``module:function``).
     :param kind: ``controller``, ``sb3`` or ``callable``.
     :param target: controller name, path of the model zip, or ``module:function``.
-    :param env_kwargs: what the policy needs of the env (:data:`POLICY_ENV_KEYS`).
+    :param env_kwargs: what the policy needs of the env (its
+        :data:`~wheelchair_gym.envs.config.POLICY_KEYS`).
     :param robot: the robot a learned policy was trained for (it is scored on that robot's
         scenarios only); None for policies that drive any robot.
     """
@@ -65,7 +66,7 @@ def resolve_policy(text: str) -> PolicySpec:
             raise ValueError(f"model file {path} does not exist")
         meta = _sb3_metadata(path)
         trained = meta.get("env_kwargs", {})
-        env_kwargs = {k: trained[k] for k in POLICY_ENV_KEYS if k in trained}
+        env_kwargs = {k: trained[k] for k in POLICY_KEYS if k in trained}
         return PolicySpec(path.stem, "sb3", str(path.resolve()), env_kwargs, meta.get("robot"))
     if ":" in text:
         module, _, name = text.partition(":")
@@ -128,8 +129,7 @@ def _load_sb3(spec: PolicySpec, env) -> Callable[[np.ndarray], np.ndarray]:
 def make_actor(spec: PolicySpec, env) -> Callable[[np.ndarray], np.ndarray]:
     """observation -> action for ``env``; checks that the policy fits the env's spaces."""
     if spec.kind == "controller":
-        zero = np.zeros(env.action_space.shape, dtype=env.action_space.dtype)
-        return lambda obs: zero
+        return zero_action(env)
     if spec.kind == "sb3":
         return _load_sb3(spec, env)
     module, _, name = spec.target.partition(":")

@@ -29,6 +29,7 @@ from wheelchair_gym.evaluation.metrics import episode_metrics
 from wheelchair_gym.evaluation.policies import PolicySpec, make_actor
 from wheelchair_gym.evaluation.records import SIGNALS, EpisodeRecord, EpisodeResult
 from wheelchair_gym.evaluation.report import git_revision
+from wheelchair_gym.evaluation.rollout import rollout
 from wheelchair_gym.evaluation.suites import Scenario, Suite
 from wheelchair_gym.io import write_json_atomic
 
@@ -97,24 +98,19 @@ def record_episode(
     """Drive ``env`` with ``act`` for one episode from ``reset(seed=seed)``, record every
     control step's signals from ``info`` and score them with
     :func:`wheelchair_gym.evaluation.metrics.episode_metrics`."""
-    obs, _ = env.reset(seed=seed)
-    rows: dict[str, list] = {signal: [] for signal in SIGNALS}
-    while True:
-        obs, _, terminated, truncated, info = env.step(act(obs))
-        for signal in SIGNALS:
-            rows[signal].append(info[INFO_KEYS.get(signal, signal)])
-        if terminated or truncated:
-            break
-    core = env.unwrapped.core
+    keys = [INFO_KEYS.get(signal, signal) for signal in SIGNALS]
+    episode = rollout(env, act, seed, keys=[*keys, "tipped"])
     record = EpisodeRecord(
         controller=controller,
         scenario=scenario,
         seed=seed,
-        **{k: np.asarray(v, dtype=float) for k, v in rows.items()},
-        terminated=bool(terminated),
-        tipped=bool(info["tipped"]),
-        torque_limit=float(core.torque_limit),
-        max_tracking_error=float(core.max_error),
+        **{
+            s: np.asarray(episode.steps[k], dtype=float) for s, k in zip(SIGNALS, keys, strict=True)
+        },
+        terminated=episode.terminated,
+        tipped=bool(episode.last["tipped"]),
+        torque_limit=episode.reset_info["torque_limit"],
+        max_tracking_error=episode.reset_info["max_tracking_error"],
     )
     return EpisodeResult(controller, scenario, seed, episode_metrics(record)), record
 

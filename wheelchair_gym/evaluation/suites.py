@@ -10,15 +10,16 @@ A suite file::
         env_id: wheelchair_gym/DDMRTrack-v0
         description: ...             # optional
         seeds: [0, 1, 2]             # optional, overrides the suite's
-        env:                         # keyword arguments of the env (DESIGN.md 5)
+        env:                         # keyword arguments of the env (docs/architecture.md §4)
           trajectory: circle
           payload: {mass: 3.5, offset_y: 0.05}
 
 The env keywords are checked exactly as ``gym.make`` checks them
 (:func:`wheelchair_gym.envs.config.make_config`), merged over the env id's registered defaults, so a
 wrong key, type or physical range is rejected when the file is loaded, with the file, the scenario,
-the field and the reason. ``action_mode``, ``base_controller`` and ``render_mode`` belong to the
-policy, not the scenario, and are refused. The shipped suites live in ``wheelchair_gym/suites``.
+the field and the reason. The policy's keys (:data:`wheelchair_gym.envs.config.POLICY_KEYS`) and
+``render_mode`` belong to the policy and the viewer, not the scenario, and are refused. The
+shipped suites live in ``wheelchair_gym/suites``.
 """
 
 from __future__ import annotations
@@ -30,11 +31,11 @@ from pathlib import Path
 import yaml
 
 from wheelchair_gym.envs import ENV_IDS
-from wheelchair_gym.envs.config import make_config
+from wheelchair_gym.envs.config import POLICY_KEYS, env_config
 
 SUITE_KEYS = {"name", "description", "seeds", "scenarios"}
 SCENARIO_KEYS = {"name", "env_id", "description", "seeds", "env"}
-POLICY_KEYS = ("action_mode", "base_controller", "render_mode")
+NOT_SCENARIO_KEYS = (*POLICY_KEYS, "render_mode")
 
 
 @dataclass(frozen=True)
@@ -50,7 +51,7 @@ class Scenario:
     @property
     def config(self):
         """The validated :class:`~wheelchair_gym.envs.config.TrackingConfig`."""
-        return make_config(**{**ENV_IDS[self.env_id], **self.env_kwargs})
+        return env_config(self.env_id, **self.env_kwargs)
 
 
 @dataclass(frozen=True)
@@ -158,14 +159,14 @@ def _scenario(item: object, index: int, default_seeds: tuple[int, ...], source: 
     env = item.get("env", {})
     if not isinstance(env, dict):
         _fail(where, f"env must be a mapping of env keyword arguments, got {env!r}")
-    policy_keys = [k for k in POLICY_KEYS if k in env]
+    policy_keys = [k for k in NOT_SCENARIO_KEYS if k in env]
     if policy_keys:
         _fail(
             f"{where}: env",
             f"{policy_keys} belong to the policy being evaluated, not to the scenario; remove them",
         )
     try:
-        make_config(**{**ENV_IDS[env_id], **env})
+        env_config(env_id, **env)
     except (ValueError, TypeError) as exc:
         _fail(f"{where}: env", str(exc))
     seeds = _seeds(item["seeds"], f"{where}: seeds") if "seeds" in item else default_seeds

@@ -1,4 +1,4 @@
-"""Training RL agents on the tracking tasks with stable-baselines3 (DESIGN.md 2, issue 5).
+"""Training RL agents on the tracking tasks with stable-baselines3 (docs/architecture.md §2).
 
 :func:`train` reads a YAML config (:mod:`.config`), builds the VecEnv (:mod:`.vec_env`), evaluates
 periodically through the shared evaluator and checkpoints (:mod:`.callbacks`,

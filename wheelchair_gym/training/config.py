@@ -30,7 +30,8 @@ from typing import Any
 import yaml
 
 from wheelchair_gym.envs import ENV_IDS
-from wheelchair_gym.envs.config import make_config
+from wheelchair_gym.envs.config import env_config, registered_kwargs
+from wheelchair_gym.validation import integer, positive_int
 
 ALGORITHMS = ("PPO", "SAC")
 CONFIG_KEYS = {
@@ -94,7 +95,7 @@ class TrainConfig:
     @property
     def train_env_kwargs(self) -> dict:
         """The env keywords: the id's registered defaults, then ``env_kwargs``."""
-        return {**ENV_IDS[self.env_id], **self.env_kwargs}
+        return registered_kwargs(self.env_id, **self.env_kwargs)
 
     @property
     def eval_env_kwargs(self) -> dict:
@@ -104,9 +105,9 @@ class TrainConfig:
         """This config with ``total_timesteps`` and the seed replaced (None keeps them)."""
         cfg = self
         if timesteps is not None:
-            cfg = replace(cfg, total_timesteps=_positive_int("timesteps", timesteps))
+            cfg = replace(cfg, total_timesteps=positive_int("timesteps", timesteps))
         if seed is not None:
-            cfg = replace(cfg, seeds=(_int("seed", seed),))
+            cfg = replace(cfg, seeds=(integer("seed", seed),))
         return cfg
 
     def to_dict(self) -> dict[str, Any]:
@@ -132,18 +133,6 @@ class TrainConfig:
         }
 
 
-def _int(name: str, value: object) -> int:
-    if not isinstance(value, int) or isinstance(value, bool):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    return value
-
-
-def _positive_int(name: str, value: object) -> int:
-    if _int(name, value) < 1:
-        raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
-    return value
-
-
 def _mapping(name: str, value: object, allowed: set[str] | None = None) -> dict:
     if not isinstance(value, dict):
         raise ValueError(f"{name} must be a mapping, got {value!r}")
@@ -157,12 +146,12 @@ def _mapping(name: str, value: object, allowed: set[str] | None = None) -> dict:
 def _seeds(name: str, value: object) -> tuple[int, ...]:
     if not isinstance(value, (list, tuple)) or not value:
         raise ValueError(f"{name} must be a non-empty list of integers, got {value!r}")
-    return tuple(_int(f"{name}[{i}]", v) for i, v in enumerate(value))
+    return tuple(integer(f"{name}[{i}]", v) for i, v in enumerate(value))
 
 
 def _check_env_kwargs(name: str, env_id: str, kwargs: dict) -> None:
     try:
-        make_config(**{**ENV_IDS[env_id], **kwargs})
+        env_config(env_id, **kwargs)
     except ValueError as exc:
         raise ValueError(f"{name}: {exc}") from None
     except TypeError as exc:
@@ -217,7 +206,7 @@ def _parse(data: object, source: str) -> TrainConfig:
     normalize = _mapping("normalize", data.get("normalize", {}), NORMALIZE_KEYS)
     ev = _mapping("eval", data.get("eval", {}), EVAL_KEYS)
     eval_settings = EvalSettings(
-        freq=_positive_int("eval.freq", ev.get("freq", EvalSettings.freq)),
+        freq=positive_int("eval.freq", ev.get("freq", EvalSettings.freq)),
         seeds=_seeds("eval.seeds", ev.get("seeds", list(EvalSettings().seeds))),
         env_kwargs=_mapping("eval.env_kwargs", ev.get("env_kwargs", {})),
     )
@@ -235,9 +224,9 @@ def _parse(data: object, source: str) -> TrainConfig:
     return TrainConfig(
         algorithm=algorithm,
         env_id=env_id,
-        total_timesteps=_positive_int("total_timesteps", data["total_timesteps"]),
+        total_timesteps=positive_int("total_timesteps", data["total_timesteps"]),
         env_kwargs=env_kwargs,
-        n_envs=_positive_int("n_envs", data.get("n_envs", 1)),
+        n_envs=positive_int("n_envs", data.get("n_envs", 1)),
         normalize=normalize,
         seeds=_seeds("seeds", data.get("seeds", [0])),
         policy=policy,
@@ -245,7 +234,7 @@ def _parse(data: object, source: str) -> TrainConfig:
         zero_init_action=zero_init,
         hyperparameters=hyper,
         eval=eval_settings,
-        checkpoint_freq=_positive_int("checkpoint_freq", data.get("checkpoint_freq", 50_000)),
+        checkpoint_freq=positive_int("checkpoint_freq", data.get("checkpoint_freq", 50_000)),
         source=source,
     )
 

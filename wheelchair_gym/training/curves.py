@@ -38,12 +38,10 @@ def read_scalars(run_dir: Path) -> dict[str, tuple[list[int], list[float]]]:
 
 def plot_agent(agent: str, runs: dict[int, Path], out_png: Path) -> Path:
     """One figure of :data:`CURVE_TAGS` for the seeds ``runs`` (seed -> run folder)."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, len(CURVE_TAGS), figsize=(4 * len(CURVE_TAGS), 3.2))
+    fig = Figure(figsize=(4 * len(CURVE_TAGS), 3.2))  # Agg canvas on save; no pyplot state
+    axes = fig.subplots(1, len(CURVE_TAGS))
     for seed, run in sorted(runs.items()):
         scalars = read_scalars(run)
         for ax, tag in zip(axes, CURVE_TAGS, strict=True):
@@ -65,10 +63,7 @@ def plot_agent(agent: str, runs: dict[int, Path], out_png: Path) -> Path:
         labelled[0].legend()
     fig.suptitle(agent)
     fig.tight_layout()
-    try:
-        return save_atomic(Path(out_png), lambda tmp: fig.savefig(tmp, format="png", dpi=100))
-    finally:
-        plt.close(fig)
+    return save_atomic(Path(out_png), lambda tmp: fig.savefig(tmp, format="png", dpi=100))
 
 
 def plot_all(runs_root: Path, out_dir: Path) -> list[Path]:

@@ -17,8 +17,7 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
-from wheelchair_gym.envs import ENV_IDS
-from wheelchair_gym.envs.config import make_config
+from wheelchair_gym.envs.config import make_config, registered_kwargs
 from wheelchair_gym.envs.tracking_env import TrackingVectorEnv
 
 
@@ -102,7 +101,7 @@ class TrackingSB3VecEnv(VecEnv):
 def make_vec_env(env_id: str, n_envs: int, env_kwargs: dict, seed: int) -> VecEnv:
     """``n_envs`` copies of ``env_id`` with ``env_kwargs`` for SB3, seeded with ``seed``: the
     batched adapter on the analytic backend, else a DummyVecEnv of monitored envs."""
-    kwargs = {**ENV_IDS[env_id], **env_kwargs}
+    kwargs = registered_kwargs(env_id, **env_kwargs)
     if make_config(**kwargs).backend == "analytic":
         venv: VecEnv = TrackingSB3VecEnv(n_envs, **kwargs)
     else:

@@ -14,6 +14,7 @@ import numpy as np
 
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
 from wheelchair_gym.evaluation.metrics import iae
+from wheelchair_gym.evaluation.rollout import rollout, zero_action
 
 AGREEMENT_TOLERANCE = {"v": 0.01, "w": 0.02}
 """Stated tolerance: over a whole episode, the two backends' velocities under the 2TSM differ by
@@ -30,24 +31,16 @@ def record_velocities(env_id: str, backend: str, controller: str, **kwargs) -> d
         randomize=False,
         **kwargs,
     )
-    env.reset(seed=0)
-    t, velocity, error = [], [], []
-    zero = np.zeros(2, dtype=np.float32)
-    while True:
-        _, _, terminated, truncated, info = env.step(zero)
-        t.append(info["t"])
-        velocity.append(info["velocity"])
-        error.append(info["vel_error"])
-        if terminated or truncated:
-            break
-    core = env.unwrapped.core
-    peak = np.abs(np.stack([core.table.v, core.table.w], -1)).max(axis=0)
-    env.close()
+    try:
+        episode = rollout(env, zero_action(env), seed=0, keys=("t", "velocity", "vel_error"))
+    finally:
+        env.close()
+    info = episode.reset_info
     return {
-        "t": np.array(t),
-        "velocity": np.array(velocity),
-        "error": np.array(error),
-        "peak": peak,
+        "t": episode.steps["t"],
+        "velocity": episode.steps["velocity"],
+        "error": episode.steps["vel_error"],
+        "peak": np.array([info["reference_peak_v"], info["reference_peak_w"]]),
     }
 
 

@@ -1,7 +1,7 @@
 """The PyBullet world: one physics client per instance, a robot loaded from its URDF with the
 payload written in, terrain, wheel torques, rolling resistance, pushes, state and images.
 
-PyBullet lessons applied (DESIGN.md 4): wheels are implicit cylinders
+PyBullet modelling decisions (docs/pybullet.md): wheels are implicit cylinders
 (``URDF_USE_IMPLICIT_CYLINDER``), inertias come from the URDF (``URDF_USE_INERTIA_FROM_FILE``;
 without it PyBullet recomputes them from the collision shapes), every joint's default velocity
 motor is disabled (``force=0``), casters are a free swivel joint plus a free axle joint, rolling
@@ -27,8 +27,8 @@ import pybullet as p
 from pybullet_utils import bullet_client
 
 from wheelchair_gym.dynamics.params import GRAVITY, Payload, RobotParams
-from wheelchair_gym.sim.assets import asset_path, urdf_with_payload
-from wheelchair_gym.sim.stability import force_angle_margin
+from wheelchair_gym.dynamics.stability import force_angle_margin
+from wheelchair_gym.pybullet_sim.assets import asset_path, urdf_with_payload
 
 
 @contextlib.contextmanager
@@ -309,7 +309,7 @@ class PybulletWorld:
 
         Every :meth:`step` applies it in ``TORQUE_CONTROL`` together with the rolling resistance
         of each wheel and caster, ``-Crr N r tanh(phi'/ROLLING_EPS)``, N the wheel's contact
-        normal force of the previous step (DESIGN.md 4: an explicit torque, not PyBullet's
+        normal force of the previous step (docs/pybullet.md §3: an explicit torque, not PyBullet's
         ``rollingFriction``). On flat ground the wheels' N add up to ``m g``, so the total matches
         the analytic plant's ``Crr m g``.
         """

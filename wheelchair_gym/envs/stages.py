@@ -1,0 +1,254 @@
+"""The stages of the control loop, in the order :class:`~wheelchair_gym.envs.core.TrackingCore`
+runs them (docs/architecture.md §1): reference -> outer loop -> (base controller) -> action
+mixing -> actuator -> pushes -> (backend physics) -> sensors -> estimator -> reward.
+
+Each stage works on n robots at once (arrays with the robot along axis 0) and has
+``reset(rows, rng)``, which starts new episodes for the robots ``rows`` and makes any
+per-episode draw from the env's generator ``rng``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wheelchair_gym.control.kinematic import KanayamaLaw, VelocityCommand
+from wheelchair_gym.dynamics.params import RobotParams
+from wheelchair_gym.dynamics.uncertainty import Envelope
+from wheelchair_gym.trajectories import ReferenceSample, Trajectory
+
+COMMAND_FILTER_TAU = 0.1
+"""s; velocity mode low-passes the agent's command so that the 2TSM sees a continuous q''_r."""
+TORQUE_RATE_PENALTY = 10.0
+VELOCITY_ERROR_SCALE = np.array([0.01, 0.01])
+"""m/s, rad/s; the unit of the optional velocity-error reward term (``velocity_error_weight``)."""
+
+
+class Stage:
+    """A stage without per-episode state: ``reset`` has nothing to do."""
+
+    def reset(self, rows: np.ndarray, rng: np.random.Generator) -> None:
+        """Start new episodes for the robots ``rows``."""
+
+
+class Reference(Stage):
+    """The reference at every control instant ``k dt`` of an episode and ``preview_steps``
+    beyond, sampled once (C2 time laws, docs/equations.md §11): stepping looks it up."""
+
+    def __init__(self, trajectory: Trajectory, dt: float, steps: int) -> None:
+        self.trajectory = trajectory
+        self.table = trajectory.sample(np.arange(steps + 1) * dt)
+        self.dt = dt
+
+    def at(self, k: np.ndarray) -> ReferenceSample:
+        """The reference at control steps ``k`` (any shape); past the table's end, its end (a
+        finished robot awaiting its autoreset)."""
+        tab = self.table
+        k = np.minimum(k, tab.v.size - 1)
+        return ReferenceSample(
+            tab.x[k], tab.y[k], tab.theta[k], tab.v[k], tab.w[k], tab.dv[k], tab.dw[k]
+        )
+
+    def envelope(self, margin: float) -> Envelope:
+        """The motion envelope of the sampled reference, times ``margin``."""
+        tab, t = self.table, np.arange(self.table.v.size) * self.dt
+        return Envelope.from_reference(t, tab.v, tab.w, tab.dv, tab.dw, margin=margin)
+
+    @property
+    def peak(self) -> np.ndarray:
+        """max |v|, max |w| of the reference, [m/s, rad/s]."""
+        return np.abs(np.stack([self.table.v, self.table.w], -1)).max(axis=0)
+
+
+class OuterLoop(Stage):
+    """The velocity command the inner loop tracks (docs/equations.md §7).
+
+    ``track`` runs the kinematic law (Kanayama et al. 1990) on the estimated pose and velocities
+    at a control instant; ``command`` gives the command for the control period that follows:
+    that kinematic command, or in ``velocity`` action mode the agent's command ``a [v_max,
+    w_max]`` low-passed with time constant :data:`COMMAND_FILTER_TAU`.
+    """
+
+    def __init__(self, n: int, action_mode: str, speed_scale: np.ndarray, dt: float) -> None:
+        self.law = KanayamaLaw()
+        self.agent_commands = action_mode == "velocity"
+        self.speed_scale, self.dt = speed_scale, dt
+        self.tracking = VelocityCommand(np.zeros((n, 2)), np.zeros((n, 2)))
+        self.filtered = np.zeros((n, 2))
+
+    def reset(self, rows, rng) -> None:
+        self.filtered[rows] = 0.0
+
+    def track(self, pose: np.ndarray, qd: np.ndarray, ref: ReferenceSample) -> None:
+        self.tracking = self.law(pose, qd, ref)
+
+    def command(self, action: np.ndarray) -> VelocityCommand:
+        if not self.agent_commands:
+            return self.tracking
+        target = action * self.speed_scale
+        decay = np.exp(-self.dt / COMMAND_FILTER_TAU)
+        self.filtered = target + (self.filtered - target) * decay
+        return VelocityCommand(self.filtered, (target - self.filtered) / COMMAND_FILTER_TAU)
+
+    @property
+    def current(self) -> np.ndarray:
+        """The command the observation's velocity error refers to, (n, 2)."""
+        return self.filtered if self.agent_commands else self.tracking.qd
+
+
+@dataclass(frozen=True)
+class ActionMixer(Stage):
+    """Action in [-1, 1] and the base controller's torque -> commanded wheel torque.
+
+    ``torque``: ``a * limit``; ``residual``: ``clip(base + a * fraction * limit, +-limit)``;
+    ``velocity``: the base torque (the action already set the command).
+    """
+
+    action_mode: str
+    torque_limit: float
+    residual_fraction: float
+
+    def step(self, action: np.ndarray, base: np.ndarray) -> np.ndarray:
+        lim = self.torque_limit
+        if self.action_mode == "torque":
+            return action * lim
+        if self.action_mode == "residual":
+            return np.clip(base + action * (self.residual_fraction * lim), -lim, lim)
+        return base
+
+
+class DelayedTorque(Stage):
+    """The actuator: the commanded torque reaches the wheels ``delay`` control steps later
+    (zero torque until then)."""
+
+    def __init__(self, n: int, delay: int) -> None:
+        self.line = np.zeros((delay, n, 2))
+
+    def reset(self, rows, rng) -> None:
+        self.line[:, rows] = 0.0
+
+    def step(self, torque: np.ndarray) -> np.ndarray:
+        if not len(self.line):
+            return torque
+        applied = self.line[0].copy()
+        self.line[:-1] = self.line[1:]
+        self.line[-1] = torque
+        return applied
+
+
+@dataclass(frozen=True)
+class PushBound:
+    """Amplitude and rate bounds of the half-sine pushes, as generalised force [N, N m]."""
+
+    force: float
+    lever: float
+    duration: float
+
+    def amplitude(self) -> np.ndarray:
+        return np.array([self.force, self.force * self.lever])
+
+    def rate_amplitude(self) -> np.ndarray:
+        return np.pi / self.duration * self.amplitude()
+
+
+class Pushes(Stage):
+    """Random horizontal pushes at the CoG (docs/equations.md §10): a push starts with
+    probability ``rate dt`` per idle control step, in a uniform direction with a magnitude
+    uniform in ``force``, and follows a half sine over ``duration``."""
+
+    def __init__(self, n: int, rate: float, force: tuple[float, float], duration: float, dt):
+        self.rate, self.force_range, self.duration, self.dt = rate, force, duration, dt
+        self.force = np.zeros((n, 2))
+        self.direction = np.zeros((n, 2))
+        self.age = np.full(n, np.inf)
+
+    def reset(self, rows, rng) -> None:
+        self.force[rows] = 0.0
+        self.age[rows] = np.inf
+
+    def bound(self, lever: float) -> PushBound | None:
+        """The pushes' bound for the switching gains, with the CoG ``lever`` m from the axle."""
+        return PushBound(self.force_range[1], lever, self.duration) if self.rate > 0 else None
+
+    def step(self, rng: np.random.Generator) -> np.ndarray:
+        """The world-frame push force (n, 2) over the coming control step, N."""
+        if self.rate <= 0:
+            return self.force
+        n = self.age.size
+        self.age += self.dt
+        idle = self.age >= self.duration
+        start = idle & (rng.uniform(size=n) < self.rate * self.dt)
+        k = int(start.sum())
+        if k:
+            angle = rng.uniform(0, 2 * np.pi, k)
+            magnitude = rng.uniform(*self.force_range, k)
+            self.direction[start] = magnitude[:, None] * np.stack(
+                [np.cos(angle), np.sin(angle)], -1
+            )
+            self.age[start] = 0.0
+        active = self.age < self.duration
+        profile = np.where(
+            active, np.sin(np.pi * np.minimum(self.age, self.duration) / self.duration), 0.0
+        )
+        self.force = profile[:, None] * self.direction
+        return self.force
+
+
+class Sensors(Stage):
+    """Wheel encoders: the true wheel speeds plus Gaussian noise of std ``noise`` rad/s, and the
+    body velocities from them by forward kinematics (thesis 2.15)."""
+
+    def __init__(self, robot: RobotParams, noise: float) -> None:
+        self.radius, self.half_track, self.noise = robot.wheel_radius, robot.half_track, noise
+
+    def step(self, wheel_speeds: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Measured ``[v, w]`` (n, 2) of the robots whose true wheel speeds are given."""
+        if self.noise > 0:
+            wheel_speeds = wheel_speeds + rng.normal(0.0, self.noise, wheel_speeds.shape)
+        R, L = self.radius, self.half_track
+        right, left = wheel_speeds[:, 0], wheel_speeds[:, 1]
+        return np.stack([R * (right + left) / 2, R * (right - left) / (2 * L)], -1)
+
+
+class Estimator(Stage):
+    """The state estimate the controllers and the agent see: the measured velocities and,
+    for the pose, the true pose (an exact position fix)."""
+
+    def __init__(self, n: int) -> None:
+        self.pose = np.zeros((n, 3))
+        self.qd = np.zeros((n, 2))
+
+    def step(self, rows, true_pose: np.ndarray, measured_qd: np.ndarray) -> None:
+        self.pose[rows] = true_pose
+        self.qd[rows] = measured_qd
+
+
+class Reward(Stage):
+    """``r = exp(-(d_e / sigma)^2) - 10 sum(((tau_k - tau_{k-1}) / limit)^2)
+    - w (|e_v| / 0.01 + |e_w| / 0.01)``, returned with its three terms."""
+
+    def __init__(self, n: int, position_scale: float, torque_limit: float, velocity_weight):
+        self.position_scale, self.torque_limit = position_scale, torque_limit
+        self.velocity_weight = velocity_weight
+        self.prev_torque = np.zeros((n, 2))
+
+    def reset(self, rows, rng) -> None:
+        self.prev_torque[rows] = 0.0
+
+    def step(
+        self, pos_error: np.ndarray, applied: np.ndarray, velocity_error: np.ndarray
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        rate = (applied - self.prev_torque) / self.torque_limit
+        self.prev_torque = applied
+        terms = {
+            "reward_tracking": np.exp(-((pos_error / self.position_scale) ** 2)),
+            "reward_torque_rate": -TORQUE_RATE_PENALTY * np.sum(rate * rate, axis=-1),
+        }
+        total = terms["reward_tracking"] + terms["reward_torque_rate"]
+        terms["reward_velocity"] = np.zeros_like(total)
+        if self.velocity_weight > 0:
+            err = np.abs(velocity_error) / VELOCITY_ERROR_SCALE
+            terms["reward_velocity"] = -self.velocity_weight * err.sum(axis=-1)
+            total = total + terms["reward_velocity"]
+        return total, terms

@@ -1,0 +1,152 @@
+"""One spec per robot: everything the package knows about it, in one object (docs/robots.md).
+
+A :class:`RobotSpec` holds the robot's physical parameters, the randomisation range of its
+payload, the motion envelope its default switching gains are designed for, the reward's and
+observation's length scale, the tracking error at which an episode counts as lost, its drive
+motor and its URDF asset. Adding a robot means one spec here, one URDF from
+``tools/gen_urdf.py`` and one env id in :mod:`wheelchair_gym.envs` (docs/architecture.md §5).
+
+Every number that is an assumption says so next to it; the sources are tabled in docs/robots.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from wheelchair_gym.dynamics.actuators import MotorParams
+from wheelchair_gym.dynamics.params import Payload, PayloadRange, RobotParams
+from wheelchair_gym.dynamics.uncertainty import Envelope
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """A robot and the settings of its tasks.
+
+    :param params: geometry, masses and torque limit.
+    :param payload_range: what a reset draws as payload (absolute values) and the nominal payload
+        the controllers assume.
+    :param envelope: per channel [v, w], the motion the default switching gains are designed for
+        (a reference outside it voids the bound; the envs compute the envelope of their own
+        reference instead) and the scale of the observation's velocities and accelerations.
+    :param position_scale: m, the reward's length scale sigma and the observation's unit of
+        position error.
+    :param max_tracking_error: m, distance to the reference point beyond which the path is lost.
+    :param motor: the DC gearmotor of each drive wheel.
+    """
+
+    params: RobotParams
+    payload_range: PayloadRange
+    envelope: Envelope
+    position_scale: float
+    max_tracking_error: float
+    motor: MotorParams
+
+    @property
+    def name(self) -> str:
+        return self.params.name
+
+
+# Assumptions for a seated user: CoG 0.75 m above the floor (seat at 0.5 m, trunk CoG ~0.25 m
+# above it); yaw inertia of a 0.4 x 0.45 m box of the same mass, m (a^2 + b^2) / 12.
+USER_COG_HEIGHT = 0.75
+USER_INERTIA_PER_KG = (0.4**2 + 0.45**2) / 12
+
+
+def seated_user(mass: float, offset_x: float = 0.0, offset_y: float = 0.0) -> Payload:
+    """A seated wheelchair user as a payload (see USER_COG_HEIGHT, USER_INERTIA_PER_KG)."""
+    return Payload(mass, offset_x, offset_y, USER_COG_HEIGHT, mass * USER_INERTIA_PER_KG)
+
+
+LAB_DDMR = RobotSpec(
+    params=RobotParams(
+        name="lab_ddmr",
+        wheel_radius=0.06,  # thesis 4.5.2
+        half_track=0.1175,  # thesis 4.5.2: wheelbase 23.5 cm
+        wheel_mass=0.15,  # assumption: 12 cm rubber wheel with hub
+        # assumption: 0.15 kg disc 0.5 m r^2 = 2.7e-4 plus a 1:30 gearmotor rotor (~1e-6 * 900)
+        wheel_spin_inertia=1.2e-3,
+        chassis_mass=2.5,  # assumption: 20 cm aluminium cube, 2 gearmotors, 12 V 6 Ah battery
+        chassis_cog_x=0.03,  # assumption: axle 3 cm behind the body centre, caster in front
+        chassis_inertia_zz=2.5 * (0.2**2 + 0.2**2) / 12,  # uniform 20 cm cube, m (a^2+b^2)/12
+        chassis_cog_height=0.10,  # body centre
+        payload_origin_x=0.03,  # payload reference: the body centre
+        payload_max_offset=0.10,  # the deck is 20 x 20 cm
+        caster_x=0.13,  # one caster 10 cm ahead of the body centre
+        caster_half_track=0.0,
+        torque_limit=1.5,  # assumption: 12 V gearmotor, ~3 N m stall, half of it continuous
+    ),
+    # Thesis 4.5.2: a 3.5 kg load at the centre or 5 cm to the left; nominal model empty.
+    payload_range=PayloadRange(mass=(0.0, 3.5), max_offset=0.05, nominal=Payload(), height=0.25),
+    # Assumptions: up to 0.6 m/s, 3 rad/s, 1 m/s^2, 6 rad/s^2; each acceleration in 0.2 s.
+    envelope=Envelope(speed=(0.6, 3.0), accel=(1.0, 6.0), jerk=(5.0, 30.0)),
+    position_scale=0.05,
+    max_tracking_error=0.5,
+    # Assumptions: a 12 V gearmotor sized for the thesis robot (stall ~2.9 N m at the wheel,
+    # no-load wheel speed 20 rad/s = 1.2 m/s on a 6 cm wheel); 12 V supply: thesis 4.5.2.
+    motor=MotorParams(
+        resistance=2.0,
+        inductance=1.5e-3,
+        kt=0.02,
+        ke=0.02,
+        gear_ratio=30.0,
+        efficiency=0.8,
+        supply_voltage=12.0,
+        current_limit=5.0,
+    ),
+)
+
+POWER_WHEELCHAIR = RobotSpec(
+    params=RobotParams(
+        name="power_wheelchair",
+        wheel_radius=0.17,  # RIC/NURIC wheelchair URDF
+        half_track=0.27,  # track 0.54 m, same model
+        wheel_mass=3.0,  # assumption: pneumatic 14" drive wheel with hub
+        # assumption: rim-heavy wheel 0.7 m r^2 ~ 0.06 plus a 1:18 motor rotor (~3e-4 * 324)
+        wheel_spin_inertia=0.16,
+        chassis_mass=70.0,  # estimate: chassis + 2 x 12 V batteries (20-27 kg) ~70 kg
+        chassis_cog_x=0.20,  # assumption: batteries between the drive axle and the casters
+        # sum of the URDF's chassis parts (frame, batteries, seat, casters) about their CoG, see
+        # assets/power_wheelchair.urdf; a uniform 0.9 x 0.6 m box would give 6.8
+        chassis_inertia_zz=5.3536,
+        chassis_cog_height=0.30,  # assumption
+        payload_origin_x=0.22,  # assumption: seat centre 22 cm ahead of the drive axle
+        payload_max_offset=0.15,  # thesis 2.2.4: user CoG up to 15 cm off nominal
+        caster_x=0.58,  # estimate: casters ~0.58 m from the drive axle (docs/robots.md §3)
+        caster_half_track=0.24,  # assumption
+        torque_limit=40.0,  # estimate: 25-40 N m continuous per wheel (docs/robots.md §3)
+    ),
+    # Thesis 2.2.4: user 50-100 kg, CoG up to 15 cm off; the nominal model assumes 75 kg centred.
+    payload_range=PayloadRange(
+        mass=(50.0, 100.0),
+        max_offset=0.15,
+        nominal=seated_user(75.0),
+        height=USER_COG_HEIGHT,
+        inertia_per_kg=USER_INERTIA_PER_KG,
+    ),
+    # Assumptions: 1.67 m/s (6 km/h), 1.5 rad/s, the comfort limit |a| <= 1 m/s^2, 3 rad/s^2;
+    # each acceleration reached in 0.2 s.
+    envelope=Envelope(speed=(1.67, 1.5), accel=(1.0, 3.0), jerk=(5.0, 15.0)),
+    position_scale=0.10,
+    max_tracking_error=1.0,
+    # Assumptions: a 24 V wheelchair motor (peak ~100 N m at 60 A, no-load 12.5 rad/s = 2.1 m/s).
+    motor=MotorParams(
+        resistance=0.3,
+        inductance=5e-4,
+        kt=0.06,
+        ke=0.06,
+        gear_ratio=32.0,
+        efficiency=0.85,
+        supply_voltage=24.0,
+        current_limit=60.0,
+    ),
+)
+
+ROBOTS: dict[str, RobotSpec] = {spec.name: spec for spec in (LAB_DDMR, POWER_WHEELCHAIR)}
+
+
+def get_robot(name: str) -> RobotSpec:
+    """The spec of robot ``name``; ValueError naming the choices for an unknown name."""
+    try:
+        return ROBOTS[name]
+    except KeyError:
+        raise ValueError(f"unknown robot {name!r}; choose one of {sorted(ROBOTS)}") from None
