@@ -34,8 +34,8 @@ AIM_N, AIM_STEPS_PER_S = 4096, 1e6
 def plants(model: DDMRModel) -> dict[str, AnalyticPlant]:
     disturbance = SinusoidalDisturbance(force=0.5, moment=0.05, frequency=0.5, phase=0.3)
     return {
-        "bare": AnalyticPlant(model, disturbance=None),
-        "disturbance": AnalyticPlant(model, disturbance=disturbance),
+        "bare": AnalyticPlant(model, disturbance=None, rolling_resistance=0.0),
+        "disturbance": AnalyticPlant(model, disturbance=disturbance, rolling_resistance=0.0),
         "disturbance+rolling": AnalyticPlant(
             model, disturbance=disturbance, rolling_resistance=0.015
         ),

@@ -61,7 +61,7 @@ def test_matrices_match_thesis_2_16():
 def test_lateral_offset_couples_channels():
     mdl = DDMRModel.from_bodies(LAB_DDMR.params.rigid_body(Payload(3.5, offset_y=0.05)))
     assert mdl.m12[0] < 0
-    plant = AnalyticPlant(mdl)
+    plant = AnalyticPlant(mdl, rolling_resistance=0.0)
     state = initial_state(1, (0, 0, 0))
     # Equal torques on both wheels: a centred body goes straight, an offset one also turns.
     qdd = plant.acceleration(state, np.array([[0.5, 0.5]]), 0.0)
@@ -70,7 +70,7 @@ def test_lateral_offset_couples_channels():
 
 def test_rk4_matches_closed_form_straight_line():
     mdl = DDMRModel.from_bodies(LAB_DDMR.params.rigid_body())
-    plant = AnalyticPlant(mdl)
+    plant = AnalyticPlant(mdl, rolling_resistance=0.0)
     state = initial_state(1, (0.0, 0.0, 0.3))
     tau = np.array([[0.2, 0.2]])
     dt = 1e-3
@@ -84,7 +84,7 @@ def test_rk4_matches_closed_form_straight_line():
 
 def test_rk4_is_fourth_order():
     mdl = DDMRModel.from_bodies(LAB_DDMR.params.rigid_body(Payload(3.5, 0.02, 0.05)))
-    plant = AnalyticPlant(mdl, SinusoidalDisturbance(0.5, 0.05, 1.0))
+    plant = AnalyticPlant(mdl, SinusoidalDisturbance(0.5, 0.05, 1.0), rolling_resistance=0.0)
     tau = np.array([[0.3, -0.1]])
 
     def run(dt):
@@ -101,11 +101,11 @@ def test_rk4_is_fourth_order():
 
 def test_batched_equals_single():
     bodies = [LAB_DDMR.params.rigid_body(Payload(m, 0.01 * m, -0.01 * m)) for m in (0.0, 1.0, 3.5)]
-    batch = AnalyticPlant(DDMRModel.from_bodies(bodies), SinusoidalDisturbance(0.5, 0.05))
+    batch = AnalyticPlant(DDMRModel.from_bodies(bodies), SinusoidalDisturbance(0.5, 0.05), 0.0)
     tau = np.array([[0.3, 0.1], [0.2, -0.2], [-0.1, 0.4]])
     s_batch = batch.step(initial_state(3, (0, 0, 0)), tau, 0.1, 1e-3)
     for i, body in enumerate(bodies):
-        single = AnalyticPlant(DDMRModel.from_bodies(body), SinusoidalDisturbance(0.5, 0.05))
+        single = AnalyticPlant(DDMRModel.from_bodies(body), SinusoidalDisturbance(0.5, 0.05), 0.0)
         s = single.step(initial_state(1, (0, 0, 0)), tau[i : i + 1], 0.1, 1e-3)
         np.testing.assert_array_equal(s[0], s_batch[i])
 
@@ -113,7 +113,7 @@ def test_batched_equals_single():
 def test_lumped_uncertainty_reproduces_true_dynamics():
     nominal = DDMRModel.from_bodies(LAB_DDMR.params.rigid_body())
     true = DDMRModel.from_bodies(LAB_DDMR.params.rigid_body(Payload(3.5, 0.04, 0.02)))
-    plant = AnalyticPlant(true)
+    plant = AnalyticPlant(true, rolling_resistance=0.0)
     state = initial_state(1, (0, 0, 0))
     state[0, 3:] = [0.3, 0.8]
     tau = np.array([[0.5, 0.1]])

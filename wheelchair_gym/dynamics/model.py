@@ -30,6 +30,9 @@ Disturbance = Callable[[float], np.ndarray]
 """Generalised disturbance force ``d(t) = [force N, moment N m]``, shape (2,) or (N, 2)."""
 
 STATE_SIZE = 5
+ROLLING_RESISTANCE = 0.015
+"""Default Crr of a drive tyre on a hard floor (0.01-0.02, docs/robots.md §7); every default
+of the package (env, analytic plant, PyBullet world) is this one."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,7 +187,7 @@ class AnalyticPlant:
 
     model: DDMRModel
     disturbance: Disturbance | None = None
-    rolling_resistance: float = 0.0
+    rolling_resistance: float = ROLLING_RESISTANCE
 
     def __post_init__(self) -> None:
         if not np.isfinite(self.rolling_resistance) or self.rolling_resistance < 0:

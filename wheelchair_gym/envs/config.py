@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass, field, fields
 
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
-from wheelchair_gym.dynamics.model import SinusoidalDisturbance
+from wheelchair_gym.dynamics.model import ROLLING_RESISTANCE, SinusoidalDisturbance
 from wheelchair_gym.dynamics.params import Payload, PayloadRange
 from wheelchair_gym.envs import ENV_IDS
 from wheelchair_gym.robots import ROBOTS, RobotSpec
@@ -52,7 +52,7 @@ class TrackingConfig:
     floor_friction: tuple[float, float] = (0.8, 0.8)
     slope: float = 0.0
     cross_slope: float = 0.0
-    rolling_resistance: float = 0.015
+    rolling_resistance: float = ROLLING_RESISTANCE
     push: PushConfig = PushConfig()
     disturbance: SinusoidalDisturbance | None = None
     sensor_noise: float = 0.0

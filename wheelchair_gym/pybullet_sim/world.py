@@ -26,6 +26,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils import bullet_client
 
+from wheelchair_gym.dynamics.model import ROLLING_RESISTANCE
 from wheelchair_gym.dynamics.params import GRAVITY, Payload, RobotParams
 from wheelchair_gym.dynamics.stability import force_angle_margin
 from wheelchair_gym.pybullet_sim.assets import asset_path, urdf_with_payload
@@ -187,7 +188,7 @@ class PybulletWorld:
         slope: float = 0.0,
         cross_slope: float = 0.0,
         pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
-        rolling_resistance: float = 0.015,
+        rolling_resistance: float = ROLLING_RESISTANCE,
     ) -> None:
         """Start a new episode: an empty world, the floor, the robot with ``payload`` at rest.
 
