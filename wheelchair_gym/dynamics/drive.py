@@ -1,0 +1,428 @@
+"""The real motor drive of each drive wheel: torque command -> wheel torque, for n robots x 2
+wheels (docs/equations.md §8, parameters in docs/robots.md §6).
+
+Per wheel, in the order :meth:`MotorDrive.step` evaluates them (``k = N eta_g Kt`` the wheel
+torque per amp, ``w_g`` the speed of the gear side of the play, referred to the wheel; equal to
+the wheel speed ``w`` while the play is closed):
+
+1. Current reference (thesis 4.5.1 current loop): ``i_ref = clip(tau_cmd / k, +-I_max)``.
+2. Current-loop lag (addition): ``tau_c di/dt = i_ref - i``, integrated exactly with ``i_ref``
+   held over the step, ``i <- i_ref + (i - i_ref) exp(-dt / tau_c)``; ``tau_c = 0`` is an
+   instantaneous loop.
+3. Voltage limit, algebraic armature (thesis 4.5.1, ``L di/dt = V - R i - Ke N w_g`` with
+   ``L di/dt`` dropped): the bridge applies ``V_a = R i + Ke N w_g`` with ``|V_a| <= V_bat``, so
+   ``i <- clip(i, (-V_bat - Ke N w_g) / R, (V_bat - Ke N w_g) / R)``; the clipped value is the new
+   loop state (anti-windup). Dropping ``L`` is the documented choice: ``L/R`` is 0.75 ms (lab
+   DDMR) and 1.7 ms (wheelchair), shorter than the 5-10 ms loop lag, so the current loop, not the
+   armature, sets the current's dynamics. Beyond the no-load speed the upper bound is negative:
+   the bridge's diodes conduct and the motor brakes regeneratively whatever the command; that
+   current is not limited by the driver.
+4. Battery sag (addition): the pack's internal resistance ``R_b`` carries the battery current of
+   both motors of a robot. A lossless PWM bridge draws ``d i`` with duty ``d = V_a / V_bat``, so
+   ``V_bat = V - R_b I_bat``, ``I_bat = sum_wheels V_a i / V_bat``. At full duty (voltage-limited
+   motoring, where the sag matters) ``I_bat = i_left + i_right``; at part duty the pack draws less
+   than the motor current, and when braking regeneratively ``I_bat < 0`` and ``V_bat > V``. With
+   each wheel either voltage-limited (``V_a = s V_bat``, ``s = +-1``) or not (``p = V_a i``
+   known), this is the quadratic ``A V_bat^2 - B V_bat + R_b P = 0``, ``A = 1 + c R_b / R``,
+   ``B = V + (R_b / R) sum s Ke N w_g`` (over the ``c`` limited wheels), ``P`` the sum of ``p``
+   over the others, solved in closed form (larger root; floored at ``A V_bat = B / 2`` beyond
+   the pack's maximum power). Which wheels are limited is first taken at the previous step's
+   ``V_bat``, then at the solution, re-solving while it changes (at most 3 passes): exact
+   unless a wheel sits on the limit's edge.
+5. Torque through the gearbox (thesis 4.5.1): ``tau_m = k i``.
+6. Drivetrain friction (addition), at the gear side:
+   ``tau_net = tau_m - F_c tanh(w_g / 0.01 rad/s) - b_v w_g``.
+7. Backlash (addition), total play ``b_l`` at the wheel, state ``delta`` in ``[-b_l/2, b_l/2]``
+   (gear position relative to the wheel) and ``w_g``. The gear side has the rotor's inertia
+   reflected at the wheel, ``J_m = J_rotor N^2`` (``rotor_inertia``); the plant's wheel inertia
+   is assumed to include it (as ``RobotSpec.params.wheel_spin_inertia`` does). While engaged on a
+   flank ``s = +-1`` the wheel receives ``tau_net`` and ``w_g = w``; the flank holds while the
+   contact torque pushes on it, ``s (tau_net - J_m dw/dt) > 0``, ``dw/dt`` the wheel's
+   acceleration over the last step (taken as 0 in the step after an impact, whose speed jump is
+   no acceleration of the pair): the gear lets go when the motor's torque reverses, or when the
+   wheel runs ahead of it (on the forward flank ``dw/dt > tau_net / J_m``), while a wheel
+   slowing down keeps a coasting gear engaged. Otherwise the gear flies free,
+   ``J_m dw_g/dt = tau_net``, ``d delta/dt = w_g - w``, and the wheel receives nothing; when
+   ``delta`` reaches a flank with the gear closing on it the impact is plastic: the wheel
+   receives the gear's relative momentum ``J_m (w_g - w)`` in that step (the step's mean torque,
+   ``J_m (w_g - w) / dt``), which is exactly the plastic-impact speed change for a plant that
+   lumps ``J_m`` into the wheel. After a reversal of a constant torque ``T`` from rest the dead
+   time is ``sqrt(2 b_l J_m / |T|)``. Approximation: while the play is open the plant still
+   carries ``J_m`` on the wheel. With ``b_l = 0`` the stage is rigid: the wheel receives
+   ``tau_net`` every step.
+
+Output: the step's wheel torque ``tau_w``, shape (n, 2). The two wheels of a robot share its
+battery; robots are independent. Everything is deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from wheelchair_gym.dynamics.actuators import MotorParams
+from wheelchair_gym.validation import number, positive, positive_int
+
+FRICTION_SPEED = 0.01
+"""rad/s; the Coulomb friction of the drivetrain is ``F_c tanh(w / FRICTION_SPEED)``."""
+MAX_BACKLASH = 0.2
+"""rad (11.5 deg); a larger play is taken for a unit error (degrees given as radians)."""
+MAX_CURRENT_LAG = 1.0
+"""s; the driver's current loop is milliseconds, a second is a unit error."""
+_SAG_PASSES = 3
+"""Passes over the set of voltage-limited wheels when solving the battery sag."""
+
+_NONNEGATIVE = (
+    "battery_resistance",
+    "coulomb_friction",
+    "viscous_friction",
+    "rotor_inertia",
+)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DriveParams:
+    """One wheel's drive (docs/equations.md §8): gearmotor, battery, driver and drivetrain.
+
+    :param motor: the gearmotor (thesis 4.5.1 armature, ``RobotSpec.motor``).
+    :param battery_resistance: ohm, ``R_b``, the pack's internal resistance, shared by the two
+        motors of a robot (0: a stiff supply at ``motor.supply_voltage``). At most
+        ``V / (4 I_max)`` (0.6 ohm lab DDMR, 0.1 ohm wheelchair): the pack must be able to feed
+        both motors their current limit at half its voltage (its maximum power
+        ``V^2 / (4 R_b)``), or the sag equation has no solution.
+    :param current_lag: s, ``tau_c``, first-order time constant of the driver's current loop
+        (5-10 ms for a chair; 0: instantaneous).
+    :param backlash: rad at the wheel, ``b_l``, the total play of the gear train (0.5-2 deg,
+        0.009-0.035 rad, for a chair; 0: rigid).
+    :param coulomb_friction: N m at the wheel, ``F_c``, drivetrain Coulomb friction.
+    :param viscous_friction: N m s/rad at the wheel, ``b_v``.
+    :param rotor_inertia: kg m^2, ``J_m``, the motor rotor's (and pinion's) inertia reflected at
+        the wheel, ``J_rotor N^2``: the inertia that crosses the play. Needed (> 0) only when
+        ``backlash > 0``; it must be smaller than the inertia the plant gives the wheel.
+    """
+
+    motor: MotorParams
+    battery_resistance: float
+    current_lag: float
+    backlash: float
+    coulomb_friction: float
+    viscous_friction: float
+    rotor_inertia: float
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.motor, MotorParams):
+            raise ValueError(f"DriveParams.motor must be a MotorParams, got {self.motor!r}")
+        for name in _NONNEGATIVE:
+            value = number(f"DriveParams.{name}", getattr(self, name), 0.0)
+            object.__setattr__(self, name, value)
+        lag = number("DriveParams.current_lag (s)", self.current_lag, 0.0, MAX_CURRENT_LAG)
+        play = number("DriveParams.backlash (rad)", self.backlash, 0.0, MAX_BACKLASH)
+        object.__setattr__(self, "current_lag", lag)
+        object.__setattr__(self, "backlash", play)
+        m = self.motor
+        sag_max = m.supply_voltage / (4.0 * m.current_limit)
+        if self.battery_resistance > sag_max:
+            raise ValueError(
+                f"DriveParams.battery_resistance must be <= V / (4 I_max) = {sag_max:.4g} ohm "
+                "(a pack that can feed both motors their current limit at half its voltage; "
+                f"beyond it the sag has no steady state), got {self.battery_resistance!r}"
+            )
+        if play > 0 and self.rotor_inertia <= 0:
+            raise ValueError(
+                "DriveParams.rotor_inertia must be > 0 when backlash > 0 (the inertia that "
+                f"crosses the play), got {self.rotor_inertia!r}"
+            )
+
+    @property
+    def torque_per_amp(self) -> float:
+        """``k = N eta_g Kt``, N m of wheel torque per armature amp."""
+        m = self.motor
+        return m.gear_ratio * m.efficiency * m.kt
+
+    @property
+    def stall_torque(self) -> float:
+        """N m at the wheel, ``k min(I_max, V / R)``: the steady torque at zero wheel speed at
+        the nominal supply voltage, with the play closed. Exactly that: no battery sag (with
+        ``R_b > 0`` and both motors stalled the voltage-limited part becomes
+        ``V / (R + 2 R_b)``) and no friction (the smoothed Coulomb term is 0 at zero speed)."""
+        m = self.motor
+        return self.torque_per_amp * min(m.current_limit, m.supply_voltage / m.resistance)
+
+    @property
+    def no_load_speed(self) -> float:
+        """rad/s at the wheel, ``V / (Ke N)``: the back-EMF equals the nominal supply, no
+        current flows, no torque (friction ignored; see :attr:`free_speed`)."""
+        m = self.motor
+        return m.supply_voltage / (m.ke * m.gear_ratio)
+
+    @property
+    def free_speed(self) -> float:
+        """rad/s, the steady speed of an unloaded wheel at full command: the motor's
+        ``k (V - Ke N w) / R`` balances the drivetrain's ``F_c + b_v w`` (the tanh taken as 1,
+        off by ``2 F_c exp(-2 w / 0.01)``, nothing at these speeds), i.e.
+        ``(k V / R - F_c) / (k Ke N / R + b_v)``; equals :attr:`no_load_speed` without
+        friction. Assumes the current limit does not bind there (it does not for a
+        drivetrain friction below the stall torque) and no battery sag."""
+        m, k = self.motor, self.torque_per_amp
+        drive = k * m.supply_voltage / m.resistance - self.coulomb_friction
+        return max(drive, 0.0) / (k * m.ke * m.gear_ratio / m.resistance + self.viscous_friction)
+
+    def friction(self, wheel_speed: np.ndarray) -> np.ndarray:
+        """N m, the drivetrain friction at ``wheel_speed``,
+        ``F_c tanh(w / 0.01) + b_v w`` (opposes the motion where positive w)."""
+        w = np.asarray(wheel_speed, dtype=float)
+        return self.coulomb_friction * np.tanh(w / FRICTION_SPEED) + self.viscous_friction * w
+
+    def torque_speed_limit(
+        self, wheel_speed: np.ndarray, friction: bool = True
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The steady-state range ``(lowest, highest)`` of wheel torque at ``wheel_speed``, N m:
+        ``k clip(+-I_max, ...)`` of the armature's voltage limit,
+        ``highest = k min(I_max, (V - Ke N w) / R)``, ``lowest = k max(-I_max, (-V - Ke N w)
+        / R)``, minus the drivetrain friction at ``w`` when ``friction``. Sign-aware: at
+        ``w > 0`` the lowest is the braking (regenerative) side, and beyond the no-load speed the
+        highest is negative (the bridge's diodes brake; no current limit applies there). At the
+        nominal supply: with ``R_b > 0`` the motoring side is lower (sag) and the regenerative
+        side can reach further (the pack's voltage rises)."""
+        m, k = self.motor, self.torque_per_amp
+        w = np.asarray(wheel_speed, dtype=float)
+        emf = m.ke * m.gear_ratio * w
+        hi = (m.supply_voltage - emf) / m.resistance
+        lo = (-m.supply_voltage - emf) / m.resistance
+        hi = np.where(hi > 0, np.minimum(hi, m.current_limit), hi)
+        lo = np.where(lo < 0, np.maximum(lo, -m.current_limit), lo)
+        loss = self.friction(w) if friction else 0.0
+        return k * lo - loss, k * hi - loss
+
+    @classmethod
+    def ideal(
+        cls,
+        motor: MotorParams,
+        torque_limit: float,
+        max_wheel_speed: float,
+        rotor_inertia: float = 0.0,
+    ) -> DriveParams:
+        """A drive that is an ideal torque source, ``tau_w = clip(tau_cmd, +-torque_limit)``,
+        for ``|w| <= max_wheel_speed`` (to rounding; ``motor`` keeps its R, L, Kt, Ke, N,
+        eta_g).
+
+        What a DriveParams must be for the drive to stay within 1 % of that source:
+
+        - ``current_limit = torque_limit / k`` (here exactly);
+        - voltage headroom at the top speed, ``V_bat >= Ke N w_max + R I_max`` under load
+          (here ``supply_voltage`` exactly that and ``battery_resistance = 0``; a pack with
+          ``R_b > 0`` needs ``V >= Ke N w_max + (R + 2 R_b) I_max``);
+        - ``current_lag = 0``, or a lag ``tau_c`` shorter than 1 % of the time over which the
+          command changes by its own size (a ramp of rate ``r`` lags by ``r tau_c``);
+        - ``backlash = 0`` (or no torque reversals), and drivetrain friction
+          ``F_c + b_v w_max`` under 1 % of the smallest torque that matters (here 0).
+        """
+        limit = positive("torque_limit", torque_limit)
+        w_max = number("max_wheel_speed", max_wheel_speed, 0.0)
+        k = motor.gear_ratio * motor.efficiency * motor.kt
+        current = limit / k
+        voltage = motor.ke * motor.gear_ratio * w_max + motor.resistance * current
+        return cls(
+            motor=replace(motor, current_limit=current, supply_voltage=voltage),
+            battery_resistance=0.0,
+            current_lag=0.0,
+            backlash=0.0,
+            coulomb_friction=0.0,
+            viscous_friction=0.0,
+            rotor_inertia=rotor_inertia,
+        )
+
+
+class MotorDrive:
+    """The drive stage (docs/equations.md §8): ``step(torque_cmd, wheel_speed, dt)`` -> wheel
+    torque, for ``n`` robots x 2 wheels (the module docstring has the model).
+
+    State per wheel: the current ``i``, the gear side's position in the play ``delta`` and its
+    speed ``w_g``, the engaged flank; per robot, the battery voltage. ``reset(rows, rng)``
+    starts the robots ``rows`` at rest: zero current, battery at its nominal voltage, the gear
+    **centred in the play** (an unknown position's mean, so the first torque of an episode
+    waits for half the play) and its speed taken from the first ``wheel_speed`` it sees. ``rng``
+    is unused (no per-episode draw); the drive is deterministic.
+    """
+
+    def __init__(self, params: DriveParams, n: int) -> None:
+        if not isinstance(params, DriveParams):
+            raise ValueError(f"MotorDrive params must be a DriveParams, got {params!r}")
+        self.params = params
+        self.n = positive_int("n", n)
+        m = params.motor
+        self._shape = (self.n, 2)
+        self._k = params.torque_per_amp
+        self._inv_k = 1.0 / self._k
+        self._imax = m.current_limit
+        self._v = m.supply_voltage
+        self._r = m.resistance
+        self._inv_r = 1.0 / m.resistance
+        self._ken = m.ke * m.gear_ratio
+        self._rb = params.battery_resistance
+        self._sag = self._rb / m.resistance
+        self._4rb = 4.0 * self._rb
+        self._fc = params.coulomb_friction
+        self._bv = params.viscous_friction
+        self._friction = self._fc > 0 or self._bv > 0
+        self._h = 0.5 * params.backlash
+        self._jm = params.rotor_inertia
+        self._inv_jm = 1.0 / self._jm if self._jm > 0 else 0.0
+        self._dt = math.nan
+        self._i = np.zeros(self._shape)
+        self._vb = np.full(self.n, self._v)
+        self._vb2 = np.full(self._shape, self._v)
+        self._delta = np.zeros(self._shape)
+        self._gear = np.zeros(self._shape)
+        self._flank = np.zeros(self._shape)
+        self._impact = np.zeros(self._shape, dtype=bool)
+        self._fresh = np.ones(self.n, dtype=bool)
+        self._any_fresh = True
+
+    def reset(self, rows: np.ndarray | slice = slice(None), rng: object = None) -> None:
+        """Start new episodes for the robots ``rows`` (indices, mask or slice; all by default):
+        zero current, nominal battery voltage, gear centred in the play and not engaged."""
+        self._i[rows] = 0.0
+        self._vb[rows] = self._v
+        self._vb2[rows] = self._v
+        self._delta[rows] = 0.0
+        self._gear[rows] = 0.0
+        self._flank[rows] = 0.0
+        self._impact[rows] = False
+        self._fresh[rows] = True
+        self._any_fresh = True
+
+    @property
+    def current(self) -> np.ndarray:
+        """Armature currents after the last step, (n, 2), A (read-only view)."""
+        return _read_only(self._i)
+
+    @property
+    def battery_voltage(self) -> np.ndarray:
+        """Battery terminal voltage of each robot after the last step, (n,), V (read-only)."""
+        return _read_only(self._vb)
+
+    @property
+    def play_position(self) -> np.ndarray:
+        """``delta``, the gear side's position in the play, (n, 2), rad in [-b_l/2, b_l/2]
+        (read-only)."""
+        return _read_only(self._delta)
+
+    def _set_dt(self, dt: float) -> None:
+        dt = positive("dt", dt)
+        self._dt = dt
+        self._inv_dt = 1.0 / dt
+        lag = self.params.current_lag
+        self._decay = math.exp(-dt / lag) if lag > 0 else 0.0
+        self._jm_dt = self._jm / dt
+        self._dt_jm = dt * self._inv_jm
+        self._dt2_jm = dt * dt * self._inv_jm
+
+    def step(self, torque_cmd: np.ndarray, wheel_speed: np.ndarray, dt: float) -> np.ndarray:
+        """Wheel torque (n, 2), N m, over a step of ``dt`` s, for the torque command
+        ``torque_cmd`` (n, 2), N m, at the wheel speeds ``wheel_speed`` (n, 2), rad/s (held over
+        the step). ValueError for a wrong shape or a non-finite input (the state is unchanged)."""
+        cmd = np.asarray(torque_cmd, dtype=float)
+        w = np.asarray(wheel_speed, dtype=float)
+        if cmd.shape != self._shape or w.shape != self._shape:
+            raise ValueError(
+                f"MotorDrive.step needs torque_cmd and wheel_speed shaped {self._shape}, got "
+                f"{cmd.shape} and {w.shape}"
+            )
+        if not np.isfinite(cmd + w).all():
+            name, bad = ("torque_cmd", cmd) if not np.isfinite(cmd).all() else ("wheel_speed", w)
+            raise ValueError(f"MotorDrive.step: {name} must be finite, got {bad!r}")
+        if dt != self._dt:
+            self._set_dt(dt)
+        if self._any_fresh:
+            fresh = self._fresh
+            self._gear[fresh] = w[fresh]
+            fresh[:] = False
+            self._any_fresh = False
+        backlash = self._h > 0
+        if backlash:
+            engaged = self._flank != 0
+            wg = np.where(engaged, w, self._gear)
+        else:
+            wg = w
+        emf = self._ken * wg
+        i_ref = np.minimum(np.maximum(cmd * self._inv_k, -self._imax), self._imax)
+        i = i_ref + (self._i - i_ref) * self._decay if self._decay else i_ref
+        vb = self._battery(i, emf) if self._rb > 0 else self._v
+        i = np.minimum(np.maximum(i, (-vb - emf) * self._inv_r), (vb - emf) * self._inv_r)
+        self._i = i
+        tau = self._k * i
+        if self._friction:
+            tau -= self._fc * np.tanh(wg * (1.0 / FRICTION_SPEED)) + self._bv * wg
+        if not backlash:
+            return tau
+        return self._backlash(tau, w, wg, engaged)
+
+    def _battery(self, i: np.ndarray, emf: np.ndarray) -> np.ndarray:
+        """Solve the sag quadratic (module docstring, item 4); ``V_bat`` as (n, 2) (each
+        robot's, twice)."""
+        va = self._r * i + emf
+        need = np.abs(va)
+        power = va * i
+        side_emf = np.sign(va) * emf
+        limited = need > self._vb2
+        vb = self._sag_root(limited, side_emf, power)
+        vb2 = vb.repeat(2).reshape(-1, 2)
+        again = need > vb2
+        if not np.array_equal(again, limited):
+            # Re-solve the robots whose set of voltage-limited wheels changed.
+            for _ in range(_SAG_PASSES - 1):
+                rows = np.flatnonzero((again != limited).any(axis=1))
+                if not rows.size:
+                    break
+                limited[rows] = again[rows]
+                sub = self._sag_root(limited[rows], side_emf[rows], power[rows])
+                vb[rows] = sub
+                vb2[rows] = sub[:, None]
+                again[rows] = need[rows] > vb2[rows]
+        self._vb = vb
+        self._vb2 = vb2
+        return vb2
+
+    def _sag_root(self, limited: np.ndarray, side_emf: np.ndarray, power: np.ndarray):
+        """``V_bat`` (m,) for the given voltage-limited wheels, the larger root of
+        ``A V^2 - B V + R_b P = 0``."""
+        a = 1.0 + self._sag * np.add(limited[:, 0], limited[:, 1], dtype=float)
+        s = np.where(limited, side_emf, 0.0)
+        b = self._v + self._sag * (s[:, 0] + s[:, 1])
+        p = np.where(limited, 0.0, power)
+        disc = np.maximum(b * b - self._4rb * a * (p[:, 0] + p[:, 1]), 0.0)
+        return np.maximum((b + np.sqrt(disc)) / (a + a), 0.0)
+
+    def _backlash(
+        self, tau: np.ndarray, w: np.ndarray, wg: np.ndarray, engaged: np.ndarray
+    ) -> np.ndarray:
+        """The play (module docstring, item 7): the wheel's torque, and the play's state."""
+        h = self._h
+        # Engaged: the contact torque tau_net - J_m dw/dt, dw/dt over the last step (self._gear
+        # holds the last wheel speed; right after an impact, whose jump is no acceleration of
+        # the pair, dw/dt is taken as 0). Open: the torque the gear delivers if it closes the
+        # play this step, J_m (w_g + tau_net dt / J_m - w) / dt.
+        ref = np.where(self._impact, w, self._gear)
+        push = tau + (ref - w) * self._jm_dt
+        holds = self._flank * push > 0
+        # Free flight over the step: open, delta + (w_g - w) dt + tau_net dt^2 / (2 J_m); a
+        # flank that lets go starts the gear at the wheel's speed with the relative
+        # acceleration of the contact torque, delta + push dt^2 / (2 J_m).
+        free = self._delta + self._dt2_jm * (push - 0.5 * np.where(engaged, push, tau))
+        hit = (np.abs(free) >= h) & (free * push > 0) & ~holds
+        closed = holds | hit
+        flank = np.sign(push) * closed
+        self._flank = flank
+        self._impact = hit
+        self._delta = np.where(closed, flank * h, np.minimum(np.maximum(free, -h), h))
+        self._gear = np.where(closed, w, wg + tau * self._dt_jm)
+        return np.where(holds, tau, np.where(hit, push, 0.0))
+
+
+def _read_only(a: np.ndarray) -> np.ndarray:
+    view = a.view()
+    view.flags.writeable = False
+    return view
