@@ -1,0 +1,770 @@
+"""Sensing and state estimation of a real chair: the sensors and estimator stages of the control
+pipeline (docs/architecture.md §1) as the hardware gives them, instead of noisy wheel speeds and
+the true pose.
+
+The chain of one control period, for n robots at once::
+
+    plant wheel angles --Odometry.true_wheel_angles--> angles of the miscalibrated real wheels
+        --Encoders--> counts, quantised speed, increments --Odometry--> dead-reckoned pose
+    true pose --PositionFix--> delayed, noisy fixes at a low rate
+    odometry pose + fixes --PoseEstimator--> the pose the controllers and the agent see
+    any signal --Latency--> the same signal, delayed by a (fractional) number of seconds
+    true yaw rate --Gyro--> biased, noisy yaw rate
+
+Every class follows the stage convention of docs/architecture.md §1: arrays with the robot along
+axis 0, ``reset(rows, rng, ...)`` starts new episodes for the robots ``rows`` (an index array, a
+slice or a boolean mask) and makes every per-episode draw from ``rng``, which a keyword of
+``reset`` can replace by a given value; the step works on all n robots without Python loops over
+them. Per-row parameters live in public (n, ...) arrays. Nothing is random except through the
+generator passed in, so the same seed gives the same numbers bit for bit.
+
+Wheels are ordered ``[right, left]`` as in :class:`~wheelchair_gym.envs.stages.Sensors`; poses
+are ``[x, y, theta]`` of the axle midpoint with the heading not wrapped, as the plant's.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wheelchair_gym.control.kinematic import wrap_angle
+from wheelchair_gym.dynamics.params import RobotParams
+from wheelchair_gym.validation import choice, number, pair, positive, positive_int
+
+ESTIMATOR_MODES = ("true", "odometry", "odometry+fix")
+"""What :class:`PoseEstimator` reports: the true pose, dead reckoning, or dead reckoning
+corrected by the delayed position fixes."""
+MAX_DELAY = 10.0
+"""s; the longest latency accepted (a larger value is most likely milliseconds given as seconds)."""
+SNAP = 1e-6
+"""A delay within this many periods of a whole number of periods counts as that whole number (so
+that 0.29 s / 0.01 s, which is 28.999999999999996 in floating point, is exactly 29 periods)."""
+
+
+# -------------------------------------------------------------------------------- helpers
+
+
+def _index(rows, n: int) -> np.ndarray:
+    """``rows`` (indices, slice or boolean mask) as a 1-d array of row indices."""
+    return np.atleast_1d(np.arange(n)[rows])
+
+
+def _given(name: str, value, k: int, tail: tuple = ()) -> np.ndarray:
+    """A given per-row value broadcast to (k, *tail), finite."""
+    try:
+        out = np.array(np.broadcast_to(np.asarray(value, dtype=float), (k, *tail)))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must broadcast to shape {(k, *tail)}, got {value!r}") from exc
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return out
+
+
+def _within(name: str, value: np.ndarray, low: float, high: float) -> np.ndarray:
+    if np.any(value < low) or np.any(value > high):
+        raise ValueError(f"{name} must lie in [{low}, {high}], got {value.tolist()}")
+    return value
+
+
+def _periods(delay: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """``delay / dt`` split into whole periods (int64) and the fraction in [0, 1), snapped to a
+    whole number of periods within :data:`SNAP`."""
+    s = np.asarray(delay, dtype=float) / dt
+    whole = np.rint(s)
+    s = np.where(np.abs(s - whole) < SNAP, whole, s)
+    j = np.floor(s)
+    return j.astype(np.int64), s - j
+
+
+def _shape(name: str, x, shape: tuple) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    if x.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {x.shape}")
+    return x
+
+
+def compose(a: np.ndarray, b: np.ndarray, cos_sin: np.ndarray | None = None) -> np.ndarray:
+    """The pose ``b`` (n, 3), given in the frame of pose ``a`` (n, 3), in the world frame
+    (SE(2) composition ``a ∘ b``); ``cos_sin`` (2, n), if given, is ``cos, sin`` of ``a``'s
+    heading."""
+    c, s = (np.cos(a[:, 2]), np.sin(a[:, 2])) if cos_sin is None else cos_sin
+    return np.stack(
+        [
+            a[:, 0] + c * b[:, 0] - s * b[:, 1],
+            a[:, 1] + s * b[:, 0] + c * b[:, 1],
+            a[:, 2] + b[:, 2],
+        ],
+        -1,
+    )
+
+
+def _transform_between(target: np.ndarray, source: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The rigid transform ``T`` with ``compose(T, source) == target``, and ``cos, sin`` of its
+    heading (2, n)."""
+    th = target[:, 2] - source[:, 2]
+    c, s = np.cos(th), np.sin(th)
+    return np.stack(
+        [
+            target[:, 0] - (c * source[:, 0] - s * source[:, 1]),
+            target[:, 1] - (s * source[:, 0] + c * source[:, 1]),
+            th,
+        ],
+        -1,
+    ), np.stack([c, s])
+
+
+# -------------------------------------------------------------------------------- latency
+
+
+class Latency:
+    """A delay line in seconds: what a signal sampled every ``dt`` looks like ``delay`` seconds
+    later, for n robots with a per-row delay.
+
+    Models the transport and processing delay between a sensor and the controller or between
+    the controller and the motor drive (bus messages, the drive's own loop, a USB or serial
+    link), assumed of the order of 10 to 100 ms on a chair. The ``delay`` range is an estimate
+    to be measured on the chair (a step test), not a datasheet value. This is the fractional,
+    per-row generalisation of the actuator's whole-step ``DelayedTorque`` (docs/architecture.md
+    §1).
+
+    Each ``reset`` draws a row's delay uniformly from ``delay = (low, high)`` s. ``step(x)``,
+    called once per period with the sample ``x (n, width)`` at the current instant, returns the
+    signal ``delay`` seconds ago: with ``delay = (j + f) dt``, ``(1 - f) x[k - j] + f x[k - j -
+    1]``, linear interpolation between the two neighbouring stored samples (a whole number of
+    periods, ``f = 0``, returns the stored sample exactly). Before the episode the signal is
+    ``initial`` (0 by default), so the output is ``initial`` until the line has filled. The
+    largest delay fixes the buffer: ``floor(high / dt) + 2`` samples.
+
+    :param n: robots.
+    :param width: components of the signal (the k of ``(n, k)``).
+    :param dt: s, the period between calls of ``step``.
+    :param delay: s, a number or the (low, high) range of the per-episode delay, in [0, 10].
+    :param initial: the signal before the episode, a number or one value per component.
+    """
+
+    def __init__(
+        self, n: int, width: int, dt: float, delay=(0.0, 0.0), initial: float = 0.0
+    ) -> None:
+        self.n, self.width = positive_int("n", n), positive_int("width", width)
+        self.dt = positive("dt", dt)
+        self.delay_range = pair("delay", delay, 0.0, MAX_DELAY)
+        self.initial = _given("initial", initial, width)
+        self.size = int(_periods(self.delay_range[1], self.dt)[0]) + 2
+        self.buffer = np.empty((self.size, n, width))
+        self.buffer[:] = self.initial
+        self.head = 0
+        self.delay = np.full(n, self.delay_range[0])
+        """s, each row's delay (until its first reset: the low end of the range)."""
+        self._whole, self._frac = _periods(self.delay, self.dt)
+        self._cols = np.arange(n)
+
+    def reset(self, rows, rng: np.random.Generator, delay=None) -> None:
+        """New episodes for ``rows``: draw their delays (or take ``delay``, s, within the
+        range's upper end) and fill their lines with ``initial``."""
+        idx = _index(rows, self.n)
+        low, high = self.delay_range
+        if delay is None:
+            d = rng.uniform(low, high, idx.size)
+        else:
+            d = _within("delay", _given("delay", delay, idx.size), 0.0, high)
+        self.delay[idx] = d
+        self._whole[idx], self._frac[idx] = _periods(d, self.dt)
+        self.buffer[:, idx] = self.initial
+
+    def step(self, x: np.ndarray) -> np.ndarray:
+        """Store the sample ``x (n, width)`` of this instant; the delayed signal (n, width)."""
+        x = _shape("x", x, (self.n, self.width))
+        self.head = (self.head + 1) % self.size
+        self.buffer[self.head] = x
+        newer = self.buffer[(self.head - self._whole) % self.size, self._cols]
+        older = self.buffer[(self.head - self._whole - 1) % self.size, self._cols]
+        return newer + self._frac[:, None] * (older - newer)
+
+
+# -------------------------------------------------------------------------------- encoders
+
+
+class Encoders:
+    """Incremental wheel encoders: quantised wheel angles and the speed estimated from them.
+
+    Models a quadrature encoder per drive wheel (on the motor shaft or on the wheel, often
+    retrofitted on a power chair) read by a counter once per control period.
+    ``counts_per_rev`` is at the wheel: encoder lines x 4 (quadrature) x gear ratio for a motor
+    shaft encoder; it is a property of the hardware the integrator chooses per robot.
+
+    The count is ``floor(angle * (cpr / (2 pi)) + phase)`` with ``phase`` (n, 2) in [0, 1)
+    counts drawn per episode, so the quantisation is not aligned with angle zero. The speed is
+    the count difference over the period times ``2 pi / cpr`` over ``dt``: the quantisation
+    noise of a real count-difference estimator (a resolution of ``2 pi / (cpr dt)`` rad/s), not
+    a Gaussian stand-in. The first step after a reset has no previous count and reports zero
+    increment and speed. ``noise`` (rad/s, an estimate: electrical noise, wheel vibration) adds
+    optional white noise to the speed only; the counts and increments stay exact.
+
+    :param n: robots.
+    :param counts_per_rev: counts per wheel revolution, > 0.
+    :param noise: rad/s, std of the optional white noise on the speed, in [0, 10].
+    """
+
+    def __init__(self, n: int, counts_per_rev: float, noise: float = 0.0) -> None:
+        self.n = positive_int("n", n)
+        self.counts_per_rev = positive("counts_per_rev", counts_per_rev)
+        self.noise = number("noise", noise, 0.0, 10.0)
+        self.counts_per_rad = self.counts_per_rev / (2 * np.pi)
+        self.rad_per_count = 2 * np.pi / self.counts_per_rev
+        self.phase = np.zeros((n, 2))
+        """counts in [0, 1), each wheel's offset of the quantisation grid."""
+        self.counts = np.zeros((n, 2), dtype=np.int64)
+        self.delta = np.zeros((n, 2))
+        """rad, the wheel angle increments of the last step as the counts give them."""
+        self._primed = np.zeros(n, dtype=bool)
+
+    def reset(self, rows, rng: np.random.Generator, phase=None) -> None:
+        """New episodes for ``rows``: draw their phases (or take ``phase``, counts in [0, 1))."""
+        idx = _index(rows, self.n)
+        if phase is None:
+            p = rng.uniform(0.0, 1.0, (idx.size, 2))
+        else:
+            p = _given("phase", phase, idx.size, (2,))
+            if np.any(p < 0) or np.any(p >= 1):
+                raise ValueError(f"phase must lie in [0, 1) counts, got {p.tolist()}")
+        self.phase[idx] = p
+        self.delta[idx] = 0.0
+        self._primed[idx] = False
+
+    def step(
+        self, wheel_angle: np.ndarray, dt: float, rng: np.random.Generator | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Read the counters at wheel angles ``wheel_angle (n, 2)`` rad, ``dt`` s after the
+        last read: ``(counts (n, 2) int64, speed (n, 2) rad/s)``."""
+        if not dt > 0:
+            raise ValueError(f"dt must be > 0 s, got {dt!r}")
+        wheel_angle = _shape("wheel_angle", wheel_angle, (self.n, 2))
+        counts = np.floor(wheel_angle * self.counts_per_rad + self.phase).astype(np.int64)
+        previous = np.where(self._primed[:, None], self.counts, counts)
+        self._primed[:] = True
+        self.counts = counts
+        self.delta = (counts - previous) * self.rad_per_count
+        speed = self.delta / dt
+        if self.noise > 0:
+            if rng is None:
+                raise ValueError("rng is required when noise > 0")
+            speed = speed + rng.normal(0.0, self.noise, speed.shape)
+        return counts, speed
+
+
+# -------------------------------------------------------------------------------- gyro
+
+
+class Gyro:
+    """A yaw-rate gyroscope (the z axis of a MEMS IMU on the chassis), optional.
+
+    ``measured = true_w + bias + noise N(0, 1)`` with the ``bias`` (rad/s) drawn per episode
+    uniformly from its range (the turn-on bias that a chair's IMU keeps for a drive) and white
+    noise of std ``noise`` rad/s per sample (the angle random walk density times the square root
+    of the sampling rate). Both are estimates for a consumer-grade part; scale-factor error,
+    bias drift over the episode and temperature effects are not modelled.
+
+    :param n: robots.
+    :param bias: rad/s, a number or the (low, high) range of the per-episode bias, in [-1, 1].
+    :param noise: rad/s, std of the white noise per sample, in [0, 10].
+    """
+
+    def __init__(self, n: int, bias=(0.0, 0.0), noise: float = 0.0) -> None:
+        self.n = positive_int("n", n)
+        self.bias_range = pair("bias", bias, -1.0, 1.0)
+        self.noise = number("noise", noise, 0.0, 10.0)
+        self.bias = np.zeros(n)
+        """rad/s, each row's bias."""
+
+    def reset(self, rows, rng: np.random.Generator, bias=None) -> None:
+        """New episodes for ``rows``: draw their biases (or take ``bias``, rad/s)."""
+        idx = _index(rows, self.n)
+        if bias is None:
+            self.bias[idx] = rng.uniform(*self.bias_range, idx.size)
+        else:
+            self.bias[idx] = _given("bias", bias, idx.size)
+
+    def step(self, true_w: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """The measured yaw rate (n,) rad/s at the true yaw rate ``true_w (n,)``."""
+        measured = _shape("true_w", true_w, (self.n,)) + self.bias
+        if self.noise > 0:
+            measured = measured + rng.normal(0.0, self.noise, self.n)
+        return measured
+
+
+# -------------------------------------------------------------------------------- odometry
+
+
+class Odometry:
+    """Dead reckoning from the wheel encoders, with per-episode calibration errors.
+
+    Models the chair controller's odometry: it converts wheel angle increments into a pose with
+    the NOMINAL wheel radius ``R`` and half track ``L`` of ``robot`` (what the controllers
+    believe), while the real wheels differ from them by systematic calibration errors (tyre
+    wear and pressure, the user's weight compressing pneumatic tyres, the width of the tyre
+    contact patches; the systematic errors of Borenstein & Feng 1996). Per episode ``reset``
+    draws ``calibration = [e_r, e_l, e_t]`` with ``e_r, e_l`` uniform in +-``radius_error`` and
+    ``e_t`` uniform in +-``track_error``; the real wheels have radii ``R (1 + e_r)``, ``R (1 +
+    e_l)`` and half track ``L (1 + e_t)``. Both ranges are assumptions to be replaced by a
+    measured chair's (orders assumed here: radius 0.5 to 1 %, track 1 to 2 %).
+
+    Where the error sits: the plant (the backend) moves the chair's body; the real, miscalibrated
+    wheels are the ones that rolled that motion. :meth:`true_wheel_angles` turns the plant's
+    wheel angles (which roll the body motion with the nominal geometry) into the angles of the
+    real wheels for the same body motion: with ``ds = R (phi_r + phi_l) / 2`` and ``L dtheta = R
+    (phi_r - phi_l) / 2`` from the plant, the real right wheel rolls ``ds + L (1 + e_t)
+    dtheta`` and so turns that over ``R (1 + e_r)`` (left alike). Those angles go to the
+    :class:`Encoders`, and :meth:`step` integrates the encoder increments with the nominal
+    ``R`` and ``L``: the odometry's distance per count is off by ``1 / (1 + e)`` per wheel and
+    its rotation by the track factor ``(1 + e_t)``. The encoder speeds the controllers see carry
+    the same errors.
+
+    Integration (midpoint, second-order Runge-Kutta, on the increments): ``ds_i = R dphi_i``,
+    ``ds = (ds_r + ds_l) / 2``, ``dtheta = (ds_r - ds_l) / (2 L)``, ``x += ds cos(theta +
+    dtheta / 2)``, ``y += ds sin(theta + dtheta / 2)``, ``theta += dtheta``. Exact on a straight
+    line; on an arc it moves along the chord direction with the arc's length, so a full circle
+    driven in equal steps closes exactly (to rounding) and its radius is too large by the
+    factor ``(dtheta / 2) / sin(dtheta / 2)``.
+
+    Known answer: driving straight a distance ``D`` with ``e_r`` and ``e_l = 0``, the odometry
+    turns by ``-D e_r / (2 L (1 + e_r))`` (``e_t`` has no effect on a straight line), about ``-D
+    e_r / (2 L)``: a right wheel larger than believed makes the odometry believe it turned right.
+
+    :param n: robots.
+    :param robot: the nominal geometry.
+    :param radius_error: half width of the per-wheel radius error's range, in [0, 0.2].
+    :param track_error: half width of the track error's range, in [0, 0.2].
+    """
+
+    def __init__(
+        self, n: int, robot: RobotParams, radius_error: float = 0.0, track_error: float = 0.0
+    ) -> None:
+        self.n = positive_int("n", n)
+        self.radius, self.half_track = robot.wheel_radius, robot.half_track
+        self.radius_error = number("radius_error", radius_error, 0.0, 0.2)
+        self.track_error = number("track_error", track_error, 0.0, 0.2)
+        self.calibration = np.zeros((n, 3))
+        """[e_r, e_l, e_t] of each row: real radii R (1 + e_r), R (1 + e_l), half track
+        L (1 + e_t)."""
+        self.pose = np.zeros((n, 3))
+        """The dead-reckoned [x, y, theta] (the heading not wrapped)."""
+
+    def reset(self, rows, rng: np.random.Generator, pose=None, calibration=None) -> None:
+        """New episodes for ``rows`` starting at ``pose`` ((3,) or (k, 3); zeros when None):
+        draw their calibration errors (or take ``calibration`` = [e_r, e_l, e_t])."""
+        idx = _index(rows, self.n)
+        if calibration is None:
+            half = np.array([self.radius_error, self.radius_error, self.track_error])
+            cal = rng.uniform(-1.0, 1.0, (idx.size, 3)) * half
+        else:
+            cal = _within(
+                "calibration", _given("calibration", calibration, idx.size, (3,)), -0.5, 0.5
+            )
+        self.calibration[idx] = cal
+        self.pose[idx] = _given("pose", 0.0 if pose is None else pose, idx.size, (3,))
+
+    def true_wheel_angles(self, plant_angles: np.ndarray) -> np.ndarray:
+        """The angles (n, 2) rad the real, miscalibrated wheels turn for the body motion the
+        plant's wheels ``plant_angles (n, 2)`` rolled with the nominal geometry (a linear map,
+        so it holds for angles and increments alike; identity with zero calibration error)."""
+        plant_angles = _shape("plant_angles", plant_angles, (self.n, 2))
+        e_r, e_l, e_t = self.calibration.T
+        h = e_t / 2
+        right, left = plant_angles[:, 0], plant_angles[:, 1]
+        return np.stack(
+            [((1 + h) * right - h * left) / (1 + e_r), ((1 + h) * left - h * right) / (1 + e_l)],
+            -1,
+        )
+
+    def step(self, delta_angles: np.ndarray) -> np.ndarray:
+        """Integrate the encoder increments ``delta_angles (n, 2)`` rad (``Encoders.delta``)
+        with the nominal geometry; the dead-reckoned pose (n, 3)."""
+        d = _shape("delta_angles", delta_angles, (self.n, 2)) * self.radius
+        ds = (d[:, 0] + d[:, 1]) / 2
+        dth = (d[:, 0] - d[:, 1]) / (2 * self.half_track)
+        mid = self.pose[:, 2] + dth / 2
+        self.pose[:, 0] += ds * np.cos(mid)
+        self.pose[:, 1] += ds * np.sin(mid)
+        self.pose[:, 2] += dth
+        return self.pose.copy()
+
+
+# -------------------------------------------------------------------------------- position fix
+
+
+class PositionFix:
+    """An external pose fix: lidar localisation against a map (or, in the lab, motion capture).
+
+    Every ``1 / rate`` s the device samples the true pose, adds Gaussian noise (std ``sigma`` m
+    on x and on y, ``heading_sigma`` rad on the heading, which it reports wrapped to [-pi, pi))
+    and delivers the fix ``latency`` s later, stamped with the time it was sampled. ``rate``,
+    the noise and the latency are estimates of a localisation stack (orders assumed: 5 to
+    20 Hz, centimetres, 50 to 200 ms), to be measured against ground truth.
+
+    Timing: times are per row and relative to its first step after a reset. The fixes are
+    sampled at the first control instant at or after ``phase + m / rate`` (m = 0, 1, ...;
+    ``phase`` drawn per episode uniformly in [0, 1 / rate), since a localiser does not run in
+    step with the control loop) and delivered at the first control instant at or after the
+    sample time plus the row's ``latency`` (drawn per episode from its range): both are
+    quantised up to the control period, and ``fix_time`` is the exact instant the pose was
+    sampled. At most one fix is sampled and one delivered per step (``rate <= 1 / dt``); the
+    fixes in flight wait in a queue of ``ceil((high + dt) rate) + 2`` slots.
+
+    :param n: robots.
+    :param dt: s, the control period.
+    :param rate: Hz, fixes per second, > 0 and at most ``1 / dt``.
+    :param sigma: m, std of the position noise on each axis, in [0, 10].
+    :param heading_sigma: rad, std of the heading noise, in [0, pi].
+    :param latency: s, a number or the (low, high) range of the per-episode delivery delay.
+    """
+
+    def __init__(
+        self,
+        n: int,
+        dt: float,
+        rate: float = 10.0,
+        sigma: float = 0.02,
+        heading_sigma: float = 0.01,
+        latency=(0.1, 0.1),
+    ) -> None:
+        self.n, self.dt = positive_int("n", n), positive("dt", dt)
+        self.rate = positive("rate", rate)
+        if self.rate * self.dt > 1 + SNAP:
+            raise ValueError(
+                f"rate must be at most the control rate 1/dt = {1 / self.dt} Hz, got {rate!r}"
+            )
+        self.period = 1.0 / self.rate
+        self.sigma = number("sigma", sigma, 0.0, 10.0)
+        self.heading_sigma = number("heading_sigma", heading_sigma, 0.0, math.pi)
+        self.latency_range = pair("latency", latency, 0.0, MAX_DELAY)
+        self.slots = math.ceil((self.latency_range[1] + self.dt) * self.rate) + 2
+        self.latency = np.full(n, self.latency_range[0])
+        """s, each row's delivery delay."""
+        self.phase = np.zeros(n)
+        """s, each row's first sample time after its episode start."""
+        self._noise = np.array([self.sigma, self.sigma, self.heading_sigma])
+        self._start = np.full(n, np.nan)
+        self._taken = np.zeros(n, dtype=np.int64)
+        self._delivered = np.zeros(n, dtype=np.int64)
+        self._stamp = np.full((n, self.slots), np.nan)
+        self._queue = np.zeros((n, self.slots, 3))
+        self.fix = np.full((n, 3), np.nan)
+        """The last delivered fix of each row (NaN before the first)."""
+        self.fix_time = np.full(n, np.nan)
+        """s, when the last delivered fix was sampled (NaN before the first)."""
+
+    def reset(self, rows, rng: np.random.Generator, latency=None, phase=None) -> None:
+        """New episodes for ``rows``: draw their latencies and phases (or take ``latency``,
+        ``phase``, s) and empty their queues."""
+        idx = _index(rows, self.n)
+        low, high = self.latency_range
+        if latency is None:
+            lat = rng.uniform(low, high, idx.size)
+        else:
+            lat = _within("latency", _given("latency", latency, idx.size), 0.0, high)
+        if phase is None:
+            ph = rng.uniform(0.0, self.period, idx.size)
+        else:
+            ph = _within("phase", _given("phase", phase, idx.size), 0.0, self.period)
+        self.latency[idx], self.phase[idx] = lat, ph
+        self._start[idx] = np.nan
+        self._taken[idx] = 0
+        self._delivered[idx] = 0
+        self._stamp[idx] = np.nan
+        self.fix[idx] = np.nan
+        self.fix_time[idx] = np.nan
+
+    def step(
+        self, true_pose: np.ndarray, t: np.ndarray, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Sample the true pose ``true_pose (n, 3)`` at times ``t (n,)`` s where a fix is due,
+        deliver those whose latency has passed: ``(available (n,) bool, fix (n, 3),
+        fix_time (n,))``, the fix and its sample time being the last delivered (valid where
+        ``available`` is true for this step's new ones)."""
+        true_pose = _shape("true_pose", true_pose, (self.n, 3))
+        t = np.broadcast_to(np.asarray(t, dtype=float), (self.n,))
+        fresh = np.isnan(self._start)
+        self._start[fresh] = t[fresh]
+        tol = SNAP * self.dt
+        due = t - self._start + tol >= self.phase + self._taken * self.period
+        if due.any():
+            rows = np.flatnonzero(due)
+            slot = self._taken[rows] % self.slots
+            z = true_pose[rows].copy()
+            if self._noise.any():
+                z += rng.standard_normal((rows.size, 3)) * self._noise
+            inside = (z[:, 2] >= -np.pi) & (z[:, 2] < np.pi)
+            z[:, 2] = np.where(inside, z[:, 2], wrap_angle(z[:, 2]))
+            self._queue[rows, slot] = z
+            self._stamp[rows, slot] = t[rows]
+            self._taken[rows] += 1
+        head = self._delivered % self.slots
+        stamp = self._stamp[np.arange(self.n), head]
+        available = (self._delivered < self._taken) & (stamp + self.latency <= t + tol)
+        if available.any():
+            rows = np.flatnonzero(available)
+            self.fix[rows] = self._queue[rows, head[rows]]
+            self.fix_time[rows] = stamp[rows]
+            self._delivered[rows] += 1
+        return available, self.fix.copy(), self.fix_time.copy()
+
+
+# -------------------------------------------------------------------------------- estimator
+
+
+class PoseEstimator:
+    """The chair's localisation: an extended Kalman filter on ``[x, y, theta]`` that predicts
+    with the odometry every period and corrects with the delayed position fixes.
+
+    Models the localisation node of a chair's navigation computer (odometry fused with a map
+    based fix), which gives the pose the controllers and the agent see (the estimator stage of
+    docs/architecture.md §1). ``mode``: ``"true"`` passes the true pose through (today's
+    estimator), ``"odometry"`` is dead reckoning only (the odometry pose), ``"odometry+fix"``
+    the filter.
+
+    Why an EKF and not a constant-gain complementary filter: the fix's noise and the odometry's
+    error growth are stated as variances that can be measured, and the Kalman gain then weighs
+    them by how far the chair has driven since the last fix (no growth, and so no trust shift,
+    at standstill), which a fixed gain cannot; it costs a few 3 x 3 operations per row.
+
+    The estimate is the odometry pose moved by a rigid correction ``T`` (n, 3):
+    ``pose = T ∘ odometry``. A rigid transform commutes with the body-frame odometry
+    increments, so this is exactly the EKF mean propagated with the odometry increments (the
+    midpoint model of :class:`Odometry`), and a correction found at a past instant holds for
+    every later instant.
+
+    Prediction, every period, from the odometry increment (``ds`` along the midpoint heading,
+    ``dtheta``), nominal half track ``L``, wheel distances ``ds_r, ds_l = ds +- L dtheta``,
+    estimated midpoint heading ``m``::
+
+        P <- F P F^T + g_r g_r^T k^2 |ds_r| + g_l g_l^T k^2 |ds_l|
+        F = [[1, 0, -ds sin m], [0, 1, ds cos m], [0, 0, 1]]
+        g_r, g_l = [cos m / 2 -+ ds sin m / (4 L), sin m / 2 +- ds cos m / (4 L), +-1 / (2 L)]
+
+    (each wheel's distance error has variance ``k^2 |ds_i|``, the model of Siegwart et al.,
+    Introduction to Autonomous Mobile Robots, §5.2.4; ``k = wheel_noise``, m^(1/2), is an
+    estimate that must also cover the systematic calibration errors the filter does not know).
+
+    Correction by a fix ``z`` sampled at ``t_f``, from the stored history of odometry poses
+    ``o`` (``o_f`` at ``t_f``, interpolated between periods) and covariances (``P_i`` at the
+    first stored instant ``i`` at or after ``t_f``)::
+
+        x_f = T ∘ o_f,   nu = z - x_f (heading wrapped),   S = P_f + R,   K = P_f S^-1
+        x_f+ = x_f + K nu,   T <- x_f+ ∘ o_f^-1,   pose = T ∘ o_now
+        P <- P - Phi K P_f Phi^T,   Phi = [[1, 0, -(y - y_i)], [0, 1, x - x_i], [0, 0, 1]]
+
+    with ``R = diag(sigma^2, sigma^2, heading_sigma^2)`` (the fix noise the filter assumes, an
+    estimate) and ``Phi`` the Jacobian of the current pose with respect to the pose at ``i``
+    ((x, y) and (x_i, y_i) the estimated positions before the correction). This is the delayed
+    measurement applied at its own time and carried to the present by the odometry since then:
+    exact for the mean. For the covariance, ``P = Phi P_i Phi^T + Q`` (Q the process noise
+    since ``i``), so the update leaves ``Phi (I - K) P_i Phi^T + Q``, positive definite.
+    ``P_f = P_i`` is the stored covariance when no other correction has come since ``i`` (every
+    fix arrives before the next is sampled: latency at most the fix period, the default);
+    otherwise ``P_f = Phi^-1 P Phi^-T``, the current covariance carried back without process
+    noise, which counts the noise since ``i`` as if it came before the fix (the fix is trusted a
+    little more than it should be). A fix older than ``history`` s or from before the row's
+    reset is ignored.
+
+    :param n: robots.
+    :param dt: s, the period between calls of ``step``.
+    :param robot: the nominal geometry (its half track for the process noise).
+    :param mode: one of :data:`ESTIMATOR_MODES`.
+    :param sigma: m, the fix's position noise std the filter assumes, > 0.
+    :param heading_sigma: rad, the fix's heading noise std the filter assumes, > 0.
+    :param wheel_noise: m^(1/2), ``k`` above, >= 0.
+    :param initial_sigma: (m, rad), std of the start pose's position and heading.
+    :param history: s, how far back a fix may be stamped, > 0.
+    """
+
+    def __init__(
+        self,
+        n: int,
+        dt: float,
+        robot: RobotParams,
+        mode: str = "odometry+fix",
+        sigma: float = 0.02,
+        heading_sigma: float = 0.01,
+        wheel_noise: float = 0.01,
+        initial_sigma: tuple[float, float] = (0.01, 0.01),
+        history: float = 0.5,
+    ) -> None:
+        self.n, self.dt = positive_int("n", n), positive("dt", dt)
+        choice("mode", mode, ESTIMATOR_MODES)
+        self.mode = mode
+        self.half_track = robot.half_track
+        s, hs = positive("sigma", sigma), positive("heading_sigma", heading_sigma)
+        self.measurement_cov = np.diag([s * s, s * s, hs * hs])
+        self.wheel_variance = number("wheel_noise", wheel_noise, 0.0, 1.0) ** 2
+        if not (isinstance(initial_sigma, (tuple, list)) and len(initial_sigma) == 2):
+            raise ValueError(f"initial_sigma must be a (m, rad) pair, got {initial_sigma!r}")
+        p0, h0 = (number("initial_sigma", v, 0.0, 10.0) for v in initial_sigma)
+        self.initial_cov = np.diag([p0 * p0, p0 * p0, h0 * h0])
+        self.history = number("history", history, 0.0, MAX_DELAY, open_low=True)
+        self.slots = int(_periods(self.history, self.dt)[0]) + 2
+        self.pose = np.zeros((n, 3))
+        """The estimate [x, y, theta] of the last step."""
+        self.correction = np.zeros((n, 3))
+        """The rigid transform T with pose = T ∘ odometry."""
+        self._cos_sin = np.stack([np.ones(n), np.zeros(n)])  # of the correction's heading
+        self._p0 = _upper(self.initial_cov)
+        self._P = np.repeat(self._p0[:, None], n, axis=1)
+        self._odo = np.zeros((self.slots, n, 3))
+        self._hist = np.zeros((self.slots, 6, n))
+        self._head = 0
+        self._fixed = np.full(n, -1, dtype=np.int64)
+        self._count = np.zeros(n, dtype=np.int64)
+        self._last = np.zeros((n, 3))
+
+    @property
+    def cov(self) -> np.ndarray:
+        """(n, 3, 3), the covariance P of the estimate (a copy; mode ``"odometry+fix"`` only,
+        the initial covariance otherwise)."""
+        return _full(self._P.T)
+
+    def reset(self, rows, rng: np.random.Generator) -> None:
+        """New episodes for ``rows``: no correction, the initial covariance, no history (the
+        estimate starts where the odometry was reset)."""
+        idx = _index(rows, self.n)
+        self.correction[idx] = 0.0
+        self._cos_sin[:, idx] = [[1.0], [0.0]]
+        self._P[:, idx] = self._p0[:, None]
+        self._count[idx] = 0
+        self._fixed[idx] = -1
+
+    def step(
+        self,
+        odometry_pose: np.ndarray | None,
+        t: np.ndarray | None = None,
+        fix: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+        true_pose: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """The estimate (n, 3) at this instant from the odometry pose ``odometry_pose (n, 3)``,
+        the times ``t (n,)`` s and ``fix``, the output of :meth:`PositionFix.step` (only
+        ``"odometry+fix"`` reads ``t`` and ``fix``), or ``true_pose (n, 3)`` in mode
+        ``"true"``."""
+        if self.mode == "true":
+            self.pose = _shape("true_pose", true_pose, (self.n, 3)).copy()
+            return self.pose.copy()
+        odo = _shape("odometry_pose", odometry_pose, (self.n, 3))
+        if self.mode == "odometry":
+            self.pose = odo.copy()
+            return self.pose.copy()
+        self._predict(odo)
+        self._head = (self._head + 1) % self.slots
+        self._odo[self._head] = odo
+        self._count += 1
+        self._hist[self._head] = self._P
+        if fix is not None:
+            if t is None:
+                raise ValueError("t is required with a fix (the times of this step, s)")
+            self._correct(odo, np.broadcast_to(np.asarray(t, dtype=float), (self.n,)), fix)
+        self._last = odo.copy()
+        self.pose = compose(self.correction, odo, self._cos_sin)
+        return self.pose.copy()
+
+    def _predict(self, odo: np.ndarray) -> None:
+        last = np.where((self._count == 0)[:, None], odo, self._last)
+        dth = odo[:, 2] - last[:, 2]
+        mid = last[:, 2] + dth / 2
+        c, s = np.cos(mid), np.sin(mid)
+        ds = (odo[:, 0] - last[:, 0]) * c + (odo[:, 1] - last[:, 1]) * s
+        # The estimate's midpoint heading is the odometry's plus the correction's rotation.
+        ct, st = self._cos_sin
+        c, s = c * ct - s * st, s * ct + c * st
+        P = _shear(self._P, -ds * s, ds * c)
+        L = self.half_track
+        a, b, half = ds * s / (4 * L), ds * c / (4 * L), 1 / (2 * L)
+        q_r = self.wheel_variance * np.abs(ds + L * dth)
+        q_l = self.wheel_variance * np.abs(ds - L * dth)
+        for q, g in (
+            (q_r, (c / 2 - a, s / 2 + b, half)),
+            (q_l, (c / 2 + a, s / 2 - b, -half)),
+        ):
+            qg0, qg1 = q * g[0], q * g[1]
+            P[0] += qg0 * g[0]
+            P[1] += qg0 * g[1]
+            P[2] += qg0 * g[2]
+            P[3] += qg1 * g[1]
+            P[4] += qg1 * g[2]
+            P[5] += q * (g[2] * g[2])
+        self._P = P
+
+    def _correct(self, odo: np.ndarray, t: np.ndarray, fix) -> None:
+        available, z, fix_time = fix
+        available = np.asarray(available, dtype=bool)
+        if not available.any():
+            return
+        whole, frac = _periods(np.where(available, t - np.asarray(fix_time), 0.0), self.dt)
+        stored = np.minimum(self._count, self.slots)
+        ok = available & (whole >= 0) & (whole + (frac > 0) <= stored - 1)
+        rows = np.flatnonzero(ok)
+        if not rows.size:
+            return
+        j, f = whole[rows], frac[rows]
+        newer = (self._head - j) % self.slots
+        o_new = self._odo[newer, rows]
+        o_f = o_new + f[:, None] * (self._odo[(newer - 1) % self.slots, rows] - o_new)
+        T, cs = self.correction[rows], self._cos_sin[:, rows]
+        x_f, x_new, now = (compose(T, o, cs) for o in (o_f, o_new, odo[rows]))
+        # Phi = I + u e_3^T, u = (-(y - y_i), x - x_i): the current pose's Jacobian with respect
+        # to the pose at the stored instant i (the first at or after t_f); Phi^-1 is the same
+        # shear with -u.
+        ux, uy = -(now[:, 1] - x_new[:, 1]), now[:, 0] - x_new[:, 0]
+        P = self._P[:, rows]
+        overlap = self._fixed[rows] > self._count[rows] - j
+        P_f = np.where(overlap, _shear(P, -ux, -uy), self._hist[newer, :, rows].T)
+        P_f = _full(P_f.T)
+        nu = np.asarray(z, dtype=float)[rows] - x_f
+        nu[:, 2] = wrap_angle(nu[:, 2])
+        K = P_f @ _full(_inverse(_upper(P_f + self.measurement_cov).T).T)  # P_f S^-1
+        x_plus = x_f + np.einsum("kij,kj->ki", K, nu)
+        self._P[:, rows] = P - _shear(_upper(K @ P_f).T, ux, uy)
+        self._hist[self._head, :, rows] = self._P[:, rows].T
+        self.correction[rows], self._cos_sin[:, rows] = _transform_between(x_plus, o_f)
+        self._fixed[rows] = self._count[rows]
+
+
+_UPPER = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+"""The six independent entries of a symmetric 3 x 3 matrix, in the order the estimator stores
+them: xx, xy, x theta, yy, y theta, theta theta."""
+
+
+def _upper(m: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) symmetric -> (..., 6)."""
+    return np.stack([m[..., i, k] for i, k in _UPPER], -1)
+
+
+def _full(p: np.ndarray) -> np.ndarray:
+    """(..., 6) -> (..., 3, 3) symmetric."""
+    out = np.empty((*p.shape[:-1], 3, 3))
+    for col, (i, k) in enumerate(_UPPER):
+        out[..., i, k] = out[..., k, i] = p[..., col]
+    return out
+
+
+def _inverse(p: np.ndarray) -> np.ndarray:
+    """The inverse of symmetric positive definite 3 x 3 matrices given as their six entries along
+    axis 0, by cofactors (batched LAPACK is slow for many tiny matrices)."""
+    xx, xy, xt, yy, yt, tt = p
+    cxx, cxy, cxt = yy * tt - yt * yt, xt * yt - xy * tt, xy * yt - xt * yy
+    det = xx * cxx + xy * cxy + xt * cxt
+    inv = np.stack([cxx, cxy, cxt, xx * tt - xt * xt, xy * xt - xx * yt, xx * yy - xy * xy])
+    return inv / det
+
+
+def _shear(p: np.ndarray, ux: np.ndarray, uy: np.ndarray) -> np.ndarray:
+    """``F P F^T`` for ``F = I + [ux, uy, 0]^T e_3^T`` (a heading error turning into position
+    error over a displacement), ``P`` as its six entries along axis 0 (a new array)."""
+    xx, xy, xt, yy, yt, tt = p
+    return np.stack(
+        [
+            xx + ux * (2 * xt + tt * ux),
+            xy + ux * yt + uy * xt + tt * ux * uy,
+            xt + tt * ux,
+            yy + uy * (2 * yt + tt * uy),
+            yt + tt * uy,
+            np.broadcast_to(tt, np.broadcast_shapes(tt.shape, ux.shape)),
+        ]
+    )
