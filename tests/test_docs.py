@@ -25,7 +25,7 @@ def test_every_path_named_in_the_docs_exists(doc):
 @pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
 def test_docs_cite_nothing_outside_the_repository(doc):
     text = doc.read_text()
-    assert "DESIGN.md" not in text and "../shared" not in text
+    assert not re.search(r"DESIGN\.md|\.\./shared", text)  # developer notes outside the repo
     assert not re.search(r"\b[Ii]ssue \d+", text)
 
 
