@@ -67,6 +67,16 @@ def _within(name: str, value: np.ndarray, low: float, high: float) -> np.ndarray
     return value
 
 
+def _draw_or_take(
+    name: str, given, rng: np.random.Generator, draw: tuple[float, float], high: float, k: int
+) -> np.ndarray:
+    """Per-row values for ``k`` new episodes: uniform in ``draw``, or ``given`` checked to lie
+    in [0, high]."""
+    if given is None:
+        return rng.uniform(draw[0], draw[1], k)
+    return _within(name, _given(name, given, k), 0.0, high)
+
+
 def _periods(delay: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """``delay / dt`` split into whole periods (int64) and the fraction in [0, 1), snapped to a
     whole number of periods within :data:`SNAP`."""
@@ -163,11 +173,7 @@ class Latency:
         """New episodes for ``rows``: draw their delays (or take ``delay``, s, within the
         range's upper end) and fill their lines with ``initial``."""
         idx = _index(rows, self.n)
-        low, high = self.delay_range
-        if delay is None:
-            d = rng.uniform(low, high, idx.size)
-        else:
-            d = _within("delay", _given("delay", delay, idx.size), 0.0, high)
+        d = _draw_or_take("delay", delay, rng, self.delay_range, self.delay_range[1], idx.size)
         self.delay[idx] = d
         self._whole[idx], self._frac[idx] = _periods(d, self.dt)
         self.buffer[:, idx] = self.initial
@@ -458,15 +464,9 @@ class PositionFix:
         """New episodes for ``rows``: draw their latencies and phases (or take ``latency``,
         ``phase``, s) and empty their queues."""
         idx = _index(rows, self.n)
-        low, high = self.latency_range
-        if latency is None:
-            lat = rng.uniform(low, high, idx.size)
-        else:
-            lat = _within("latency", _given("latency", latency, idx.size), 0.0, high)
-        if phase is None:
-            ph = rng.uniform(0.0, self.period, idx.size)
-        else:
-            ph = _within("phase", _given("phase", phase, idx.size), 0.0, self.period)
+        high = self.latency_range[1]
+        lat = _draw_or_take("latency", latency, rng, self.latency_range, high, idx.size)
+        ph = _draw_or_take("phase", phase, rng, (0.0, self.period), self.period, idx.size)
         self.latency[idx], self.phase[idx] = lat, ph
         self._start[idx] = np.nan
         self._taken[idx] = 0

@@ -115,7 +115,8 @@ class TrackingCore:
         self.last_action = np.zeros((n, 2))
         self.base_torque = np.zeros((n, 2))
         self.payload = np.zeros((n, 3))
-        self.truth: PlantState | None = None
+        self.truth: PlantState | None = None  # set by _sense at every reset and step
+        self.ref_now = self.reference.at(self.step_count)  # the reference at the current instant
         self.obs_size = len(OBS_NAMES) + (2 if cfg.action_mode == "residual" else 0)
 
     @property
