@@ -11,11 +11,47 @@ Every number that is an assumption says so next to it; the sources are tabled in
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from wheelchair_gym.dynamics.actuators import MotorParams
+from wheelchair_gym.dynamics.drive import DriveParams
 from wheelchair_gym.dynamics.params import Payload, PayloadRange, RobotParams
 from wheelchair_gym.dynamics.uncertainty import Envelope
+
+
+@dataclass(frozen=True)
+class RealPlant:
+    """What the real robot adds to the ideal plant (``plant="real"``; docs/robots.md §6 and
+    docs/pybullet.md §9). Ranges ``(low, high)`` are drawn per episode from the env's generator.
+
+    :param drive: each drive wheel's motor drive (current limit and lag, back-EMF, battery sag,
+        drivetrain friction, backlash).
+    :param latency: s, the sensor-to-actuator delay (joystick module, bus, driver).
+    :param counts_per_rev: encoder counts per wheel revolution.
+    :param radius_error: half width of the per-wheel radius calibration error (fraction).
+    :param track_error: half width of the track calibration error (fraction).
+    :param localization: ``"true"``, ``"odometry"`` or ``"odometry+fix"``.
+    :param fix_rate: Hz, the external position fix's rate.
+    :param fix_sigma: m, its position noise (std per axis).
+    :param fix_heading_sigma: rad, its heading noise.
+    :param fix_latency: s, its delivery delay.
+    :param tip_hold: s, how long the stability margin must stay negative to count as a tip.
+    :param tip_angle: rad, roll or pitch beyond which the body has tipped.
+    """
+
+    drive: DriveParams
+    latency: tuple[float, float]
+    counts_per_rev: int
+    radius_error: float
+    track_error: float
+    localization: str
+    fix_rate: float
+    fix_sigma: float
+    fix_heading_sigma: float
+    fix_latency: tuple[float, float]
+    tip_hold: float = 0.05
+    tip_angle: float = math.radians(10.0)
 
 
 @dataclass(frozen=True)
@@ -32,6 +68,7 @@ class RobotSpec:
         position error.
     :param max_tracking_error: m, distance to the reference point beyond which the path is lost.
     :param motor: the DC gearmotor of each drive wheel.
+    :param real: the defaults of the real plant (``plant="real"``).
     """
 
     params: RobotParams
@@ -40,6 +77,7 @@ class RobotSpec:
     position_scale: float
     max_tracking_error: float
     motor: MotorParams
+    real: RealPlant
 
     @property
     def name(self) -> str:
@@ -56,6 +94,31 @@ def seated_user(mass: float, offset_x: float = 0.0, offset_y: float = 0.0) -> Pa
     """A seated wheelchair user as a payload (see USER_COG_HEIGHT, USER_INERTIA_PER_KG)."""
     return Payload(mass, offset_x, offset_y, USER_COG_HEIGHT, mass * USER_INERTIA_PER_KG)
 
+
+# Assumptions: a 12 V gearmotor sized for the thesis robot (stall ~2.9 N m at the wheel before
+# the 5 A limit, which caps it at 2.4 N m; no-load wheel speed 20 rad/s = 1.2 m/s on a 6 cm
+# wheel); 12 V supply: thesis 4.5.2.
+LAB_MOTOR = MotorParams(
+    resistance=2.0,
+    inductance=1.5e-3,
+    kt=0.02,
+    ke=0.02,
+    gear_ratio=30.0,
+    efficiency=0.8,
+    supply_voltage=12.0,
+    current_limit=5.0,
+)
+# Assumptions: a 24 V wheelchair motor (peak ~98 N m at 60 A, no-load 12.5 rad/s = 2.1 m/s).
+WHEELCHAIR_MOTOR = MotorParams(
+    resistance=0.3,
+    inductance=5e-4,
+    kt=0.06,
+    ke=0.06,
+    gear_ratio=32.0,
+    efficiency=0.85,
+    supply_voltage=24.0,
+    current_limit=60.0,
+)
 
 LAB_DDMR = RobotSpec(
     params=RobotParams(
@@ -81,17 +144,28 @@ LAB_DDMR = RobotSpec(
     envelope=Envelope(speed=(0.6, 3.0), accel=(1.0, 6.0), jerk=(5.0, 30.0)),
     position_scale=0.05,
     max_tracking_error=0.5,
-    # Assumptions: a 12 V gearmotor sized for the thesis robot (stall ~2.9 N m at the wheel,
-    # no-load wheel speed 20 rad/s = 1.2 m/s on a 6 cm wheel); 12 V supply: thesis 4.5.2.
-    motor=MotorParams(
-        resistance=2.0,
-        inductance=1.5e-3,
-        kt=0.02,
-        ke=0.02,
-        gear_ratio=30.0,
-        efficiency=0.8,
-        supply_voltage=12.0,
-        current_limit=5.0,
+    motor=LAB_MOTOR,
+    # Estimates for a small lab robot: USB/serial loop 5-20 ms, 1024-count wheel encoders
+    # (a 1:30 gearmotor with a 34-count motor encoder), motion-capture-like fix.
+    real=RealPlant(
+        drive=DriveParams(
+            motor=LAB_MOTOR,
+            battery_resistance=0.1,  # estimate: 12 V 6 Ah NiMH/Li pack
+            current_lag=0.003,  # estimate: hobby driver
+            backlash=math.radians(1.0),  # estimate: spur gearmotor
+            coulomb_friction=0.02,  # estimate
+            viscous_friction=0.001,  # estimate
+            rotor_inertia=9e-4,  # 1e-6 kg m^2 rotor x 30^2 (see wheel_spin_inertia)
+        ),
+        latency=(0.005, 0.02),
+        counts_per_rev=1024,
+        radius_error=0.01,
+        track_error=0.02,
+        localization="odometry+fix",
+        fix_rate=10.0,
+        fix_sigma=0.01,
+        fix_heading_sigma=0.01,
+        fix_latency=(0.02, 0.05),
     ),
 )
 
@@ -128,16 +202,28 @@ POWER_WHEELCHAIR = RobotSpec(
     envelope=Envelope(speed=(1.67, 1.5), accel=(1.0, 3.0), jerk=(5.0, 15.0)),
     position_scale=0.10,
     max_tracking_error=1.0,
-    # Assumptions: a 24 V wheelchair motor (peak ~100 N m at 60 A, no-load 12.5 rad/s = 2.1 m/s).
-    motor=MotorParams(
-        resistance=0.3,
-        inductance=5e-4,
-        kt=0.06,
-        ke=0.06,
-        gear_ratio=32.0,
-        efficiency=0.85,
-        supply_voltage=24.0,
-        current_limit=60.0,
+    motor=WHEELCHAIR_MOTOR,
+    # Estimates for a power chair: joystick module + bus + driver 20-50 ms; 2048 counts per
+    # wheel revolution; lidar/AMCL fix at 10 Hz, sigma 2.5 cm, 50-100 ms late.
+    real=RealPlant(
+        drive=DriveParams(
+            motor=WHEELCHAIR_MOTOR,
+            battery_resistance=0.04,  # estimate: 2 x 12 V AGM/Li, 0.02-0.06 ohm
+            current_lag=0.0075,  # estimate: 5-10 ms current loop
+            backlash=math.radians(1.0),  # estimate: 0.5-2 deg at the wheel
+            coulomb_friction=1.0,  # estimate: gearbox + brake drag at the wheel
+            viscous_friction=0.2,  # estimate
+            rotor_inertia=0.097,  # 3e-4 kg m^2 rotor x 18^2, as in wheel_spin_inertia
+        ),
+        latency=(0.02, 0.05),
+        counts_per_rev=2048,
+        radius_error=0.0075,
+        track_error=0.015,
+        localization="odometry+fix",
+        fix_rate=10.0,
+        fix_sigma=0.025,
+        fix_heading_sigma=0.02,
+        fix_latency=(0.05, 0.1),
     ),
 )
 

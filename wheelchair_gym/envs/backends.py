@@ -14,6 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
+from wheelchair_gym.dynamics.drive import MotorDrive
 from wheelchair_gym.dynamics.model import (
     AnalyticPlant,
     DDMRModel,
@@ -29,13 +30,19 @@ from wheelchair_gym.trajectories import Trajectory
 class PlantState:
     """True state of n robots: ``pose`` (n, 3) of the axle midpoint, body velocities ``qd``
     (n, 2) = [v, w], ``wheel_speeds`` (n, 2) [right, left] rad/s, force-angle stability
-    ``margin`` (n,) and ``tipped`` (n,) bool."""
+    ``margin`` (n,) and ``tipped`` (n,) bool (the ideal plant's tip test). With a motor drive
+    (``plant="real"``) also ``wheel_angles`` (n, 2) rad since the reset, ``wheel_torque``
+    (n, 2) the mean torque the drive delivered over the control step, and ``tilt`` (n,) rad,
+    the larger of |roll| and |pitch|."""
 
     pose: np.ndarray
     qd: np.ndarray
     wheel_speeds: np.ndarray
     margin: np.ndarray
     tipped: np.ndarray
+    wheel_angles: np.ndarray | None = None
+    wheel_torque: np.ndarray | None = None
+    tilt: np.ndarray | None = None
 
 
 class Backend(Protocol):
@@ -58,7 +65,9 @@ class AnalyticBackend:
     ``step`` takes the world-frame horizontal push (n, 2) on each CoG, held over a control
     step, which enters as the generalised force ``[f . heading, b_x f_y' - b_y f_x']`` (body
     frame), and each robot's episode time ``t`` (n,) at the step's start, at which the optional
-    sinusoidal ``disturbance`` (a generalised force, thesis 4.5.2) is evaluated.
+    sinusoidal ``disturbance`` (a generalised force, thesis 4.5.2) is evaluated. With a
+    ``drive`` the wheels get what the motor drive delivers, recomputed every RK4 substep from
+    the substep's wheel speeds (docs/equations.md §8).
     """
 
     def __init__(
@@ -69,9 +78,12 @@ class AnalyticBackend:
         substeps: int,
         rolling_resistance: float,
         disturbance: SinusoidalDisturbance | None = None,
+        drive: MotorDrive | None = None,
     ) -> None:
         self.robot, self.n = robot, n
-        self.disturbance = disturbance
+        self.disturbance, self.drive = disturbance, drive
+        self.wheel_angles = np.zeros((n, 2))
+        self.wheel_torque = np.zeros((n, 2))
         self.h = control_dt / substeps
         self.substeps = substeps
         self.bodies: list[RigidBody] = [robot.rigid_body()] * n
@@ -107,6 +119,10 @@ class AnalyticBackend:
         self._sync_cog(rows)
         self.state[rows] = initial_state(len(rows), pose)
         self._qdd[rows] = 0.0
+        self.wheel_angles[rows] = 0.0
+        self.wheel_torque[rows] = 0.0
+        if self.drive is not None:
+            self.drive.reset(rows)
 
     def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
         self._t = t
@@ -115,9 +131,22 @@ class AnalyticBackend:
         fx = c * push[:, 0] + s * push[:, 1]
         fy = -s * push[:, 0] + c * push[:, 1]
         self._push = np.stack([fx, self.cog[:, 0] * fy - self.cog[:, 1] * fx], -1)
+        if self.drive is None:
+            for j in range(self.substeps):
+                self.state = self.plant.step(self.state, torque, j * self.h, self.h)
+            self._qdd = self.plant.acceleration(self.state, torque, self.substeps * self.h)
+            return
+        delivered = np.zeros_like(torque)
+        speeds = self.model.wheel_speeds(self.state[:, 3:5])
         for j in range(self.substeps):
-            self.state = self.plant.step(self.state, torque, j * self.h, self.h)
-        self._qdd = self.plant.acceleration(self.state, torque, self.substeps * self.h)
+            wheel = self.drive.step(torque, speeds, self.h)
+            self.state = self.plant.step(self.state, wheel, j * self.h, self.h)
+            after = self.model.wheel_speeds(self.state[:, 3:5])
+            self.wheel_angles += 0.5 * self.h * (speeds + after)  # trapezoid
+            speeds = after
+            delivered += wheel
+        self.wheel_torque = delivered / self.substeps
+        self._qdd = self.plant.acceleration(self.state, wheel, self.substeps * self.h)
 
     def true_state(self) -> PlantState:
         qd = self.state[:, 3:5].copy()
@@ -136,7 +165,15 @@ class AnalyticBackend:
             wheel_speeds=self.model.wheel_speeds(qd),
             margin=margin,
             tipped=margin < 0,  # the analytic model cannot tip; a lost margin counts
+            **(self._drive_state() if self.drive is not None else {}),
         )
+
+    def _drive_state(self) -> dict[str, np.ndarray]:
+        return {
+            "wheel_angles": self.wheel_angles.copy(),
+            "wheel_torque": self.wheel_torque.copy(),
+            "tilt": np.zeros(self.n),
+        }
 
     def render(self, trajectory: Trajectory, t: float) -> np.ndarray:
         """Plan view of robot 0 (matplotlib, headless)."""

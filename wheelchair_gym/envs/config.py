@@ -9,18 +9,21 @@ caller's keyword arguments are merged.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
+from wheelchair_gym.dynamics.drive import DriveParams
 from wheelchair_gym.dynamics.model import ROLLING_RESISTANCE, SinusoidalDisturbance
 from wheelchair_gym.dynamics.params import Payload, PayloadRange
 from wheelchair_gym.envs import ENV_IDS
-from wheelchair_gym.robots import ROBOTS, RobotSpec
+from wheelchair_gym.robots import ROBOTS, RealPlant, RobotSpec
 from wheelchair_gym.trajectories import TRAJECTORY_NAMES, Trajectory, make_trajectory
-from wheelchair_gym.validation import choice, number, pair
+from wheelchair_gym.validation import choice, integer, number, pair
 
 BACKENDS = ("pybullet", "analytic")
 ACTION_MODES = ("torque", "residual", "velocity")
+PLANTS = ("ideal", "real")
+LOCALIZATIONS = ("true", "odometry", "odometry+fix")
 RENDER_MODES = ("rgb_array", "human")
 POLICY_KEYS = ("action_mode", "base_controller", "residual_fraction")
 """Env keywords that belong to the policy being evaluated (how it acts), not to the scenario."""
@@ -64,6 +67,9 @@ class TrackingConfig:
     max_tracking_error: float | None = None
     velocity_error_weight: float = 0.0
     render_mode: str | None = None
+    plant: str = "ideal"
+    real_plant: dict = field(default_factory=dict)
+    allow_infeasible: bool = False
 
     @property
     def control_dt(self) -> float:
@@ -80,6 +86,11 @@ class TrackingConfig:
     @property
     def payload_range_resolved(self) -> PayloadRange:
         return self.payload_range or self.robot_spec.payload_range
+
+    @property
+    def real_plant_resolved(self) -> RealPlant:
+        """The robot's real-plant defaults with the ``real_plant`` overrides applied."""
+        return _real_plant(self.robot_spec.real, self.real_plant)
 
     @property
     def max_tracking_error_resolved(self) -> float:
@@ -114,6 +125,54 @@ def _payload_from_dict(values: dict, robot: str) -> Payload:
         float(values.get("height", base.height)),
         float(values.get("inertia_zz", base.inertia_zz)),
     )
+
+
+def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
+    """``base`` with ``overrides`` (a dict of RealPlant fields; ``drive`` a dict of DriveParams
+    fields), each checked (docs/robots.md §6)."""
+    if not isinstance(overrides, dict):
+        raise ValueError(f"real_plant must be a dict of RealPlant fields, got {overrides!r}")
+    allowed = {f.name for f in fields(RealPlant)}
+    bad = sorted(set(overrides) - allowed)
+    if bad:
+        raise ValueError(f"unknown real_plant key(s) {bad}; accepted: {sorted(allowed)}")
+    values = dict(overrides)
+    if "drive" in values:
+        drive = values["drive"]
+        drive_keys = {f.name for f in fields(DriveParams)} - {"motor"}
+        if not isinstance(drive, dict) or set(drive) - drive_keys:
+            raise ValueError(
+                f"real_plant.drive must be a dict with keys from {sorted(drive_keys)}, "
+                f"got {drive!r}"
+            )
+        for key, value in drive.items():
+            number(f"real_plant.drive.{key}", value, 0.0, 1e3)
+        values["drive"] = replace(base.drive, **{k: float(v) for k, v in drive.items()})
+    for key in ("latency", "fix_latency"):
+        if key in values:
+            values[key] = pair(f"real_plant.{key}", values[key], 0.0, 1.0)
+    if "counts_per_rev" in values:
+        values["counts_per_rev"] = integer(
+            "real_plant.counts_per_rev", values["counts_per_rev"], 16
+        )
+    limits = {
+        "radius_error": (0.0, 0.2),
+        "track_error": (0.0, 0.2),
+        "fix_sigma": (0.0, 1.0),
+        "fix_heading_sigma": (0.0, 1.0),
+        "tip_hold": (0.0, 1.0),
+        "tip_angle": (0.0, math.pi / 2),
+    }
+    for key, (low, high) in limits.items():
+        if key in values:
+            values[key] = number(f"real_plant.{key}", values[key], low, high)
+    if "fix_rate" in values:
+        values["fix_rate"] = number(
+            "real_plant.fix_rate", values["fix_rate"], 0.0, 1e3, open_low=True
+        )
+    if "localization" in values:
+        choice("real_plant.localization", values["localization"], LOCALIZATIONS)
+    return replace(base, **values)
 
 
 def registered_kwargs(env_id: str, **overrides) -> dict:
@@ -222,6 +281,16 @@ def make_config(**kwargs) -> TrackingConfig:
                 "disturbance (a generalised force on the model's [v, w] channels) needs "
                 "backend='analytic'; on PyBullet use push"
             )
+    choice("plant", cfg.plant, PLANTS)
+    if not isinstance(cfg.allow_infeasible, bool):
+        raise ValueError(f"allow_infeasible must be True or False, got {cfg.allow_infeasible!r}")
+    if cfg.real_plant and cfg.plant != "real":
+        raise ValueError("real_plant overrides need plant='real'")
+    real = cfg.real_plant_resolved  # raises ValueError naming a bad override
+    if cfg.plant == "real" and real.fix_rate > rate:
+        raise ValueError(
+            f"real_plant.fix_rate {real.fix_rate} Hz exceeds control_rate {rate} Hz; lower it"
+        )
     if cfg.backend == "analytic" and (cfg.slope or cfg.cross_slope):
         raise ValueError(
             "slope and cross_slope need backend='pybullet' (the analytic model is flat)"

@@ -22,10 +22,13 @@ from wheelchair_gym.envs.stages import (
     Estimator,
     OuterLoop,
     Pushes,
+    RealSensing,
     Reference,
     Reward,
     Sensors,
+    TipDetector,
 )
+from wheelchair_gym.sensing import Latency
 
 PREVIEW_TIMES = (0.5, 1.0, 1.5)
 """Seconds ahead of the reference points in the observation's path preview."""
@@ -66,7 +69,11 @@ def checked_action(action: object, n: int) -> np.ndarray:
 class TrackingCore:
     """The control loop of n robots: reference -> outer loop -> base controller (2TSM unless
     ``base_controller`` says otherwise) -> action mixing -> actuator -> pushes -> backend
-    physics -> sensors -> estimator -> observation and reward."""
+    physics -> sensors -> estimator -> observation and reward.
+
+    ``plant="real"`` swaps in the real chair's stages (docs/architecture.md §1): the
+    sensor-to-actuator latency in seconds, the motor drive inside the backend, encoders,
+    odometry, position fix and pose estimator, and the sustained tip test."""
 
     def __init__(self, cfg: TrackingConfig, backend: Backend) -> None:
         self.cfg, self.backend, self.n = cfg, backend, backend.n
@@ -100,7 +107,7 @@ class TrackingCore:
         self.sensors = Sensors(spec.params, cfg.sensor_noise)
         self.estimator = Estimator(n)
         self.reward = Reward(n, self.position_scale, self.torque_limit, cfg.velocity_error_weight)
-        self.stages = (
+        self.stages = [
             self.reference,
             self.outer,
             self.mixer,
@@ -109,7 +116,15 @@ class TrackingCore:
             self.sensors,
             self.estimator,
             self.reward,
-        )
+        ]
+        self.real = cfg.plant == "real"
+        if self.real:
+            real = cfg.real_plant_resolved
+            start = self.reference.trajectory.initial_pose()
+            self.latency = Latency(n, 2, self.dt, delay=real.latency)
+            self.real_sensing = RealSensing(n, spec.params, real, self.dt, start)
+            self.tips = TipDetector(n, real.tip_hold, real.tip_angle, self.dt)
+            self.stages += [self.latency, self.real_sensing, self.tips]
 
         self.step_count = np.zeros(n, dtype=np.int64)
         self.last_action = np.zeros((n, 2))
@@ -188,8 +203,14 @@ class TrackingCore:
         """Read the plant, estimate the state of ``rows``, and run the outer loop on the
         estimate at the new control instant (the command for the next period)."""
         self.truth = truth = self.backend.true_state()
-        measured_qd = self.sensors.step(truth.wheel_speeds[rows], rng)
-        self.estimator.step(rows, truth.pose[rows], measured_qd)
+        if not self.real:
+            measured_qd = self.sensors.step(truth.wheel_speeds[rows], rng)
+            self.estimator.step(rows, truth.pose[rows], measured_qd)
+        elif isinstance(rows, slice):  # a control step: every robot's sensors read
+            pose, qd = self.real_sensing.step(truth.wheel_angles, truth.pose, self.t, rng)
+            self.estimator.step(rows, pose, qd)
+        else:  # a reset: the estimate starts at the start pose, at rest
+            self.estimator.step(rows, self.real_sensing.start_pose, np.zeros((len(rows), 2)))
         self.ref_now = self.reference.at(self.step_count)
         self.outer.track(self.estimator.pose, self.estimator.qd, self.ref_now)
 
@@ -200,6 +221,8 @@ class TrackingCore:
         base = self.base(self.estimator.qd, cmd.qd, cmd.qdd)
         torque = self.mixer.step(action, base)
         applied = self.actuator.step(torque)
+        if self.real:
+            applied = self.latency.step(applied)
         push = self.pushes.step(rng)
         self.backend.step(applied, push, self.t)
         self.step_count += 1
@@ -211,8 +234,16 @@ class TrackingCore:
         pos_err = np.hypot(ref.x - truth.pose[:, 0], ref.y - truth.pose[:, 1])
         vel_err = truth.qd - cmd.qd
         reward, terms = self.reward.step(pos_err, applied, vel_err)
-        terminated = truth.tipped | (truth.margin < 0) | (pos_err > self.max_error)
+        if self.real:
+            tipped = self.tips.step(truth.margin, truth.tilt)
+        else:
+            tipped = truth.tipped | (truth.margin < 0)
+        path_lost = pos_err > self.max_error
+        terminated = tipped | path_lost
         truncated = (self.step_count >= self.episode_steps) & ~terminated
+        reason = np.full(self.n, None, dtype=object)
+        reason[path_lost] = "path_lost"
+        reason[tipped] = "tipped"
         info = {
             **self.state_info(),
             "pos_error": pos_err,
@@ -221,12 +252,15 @@ class TrackingCore:
             "torque": applied,
             "base_torque": base,
             "stability_margin": truth.margin,
-            "tipped": truth.tipped,
+            "tipped": tipped,
+            "termination_reason": reason,
             "payload_mass": self.payload[:, 0].copy(),
             "payload_offset_x": self.payload[:, 1].copy(),
             "payload_offset_y": self.payload[:, 2].copy(),
             **terms,
         }
+        if self.real:
+            info["wheel_torque"] = truth.wheel_torque
         return StepResult(obs, reward, terminated, truncated, info)
 
     def state_info(self) -> dict[str, np.ndarray]:

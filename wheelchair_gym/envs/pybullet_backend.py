@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from wheelchair_gym.dynamics.drive import MotorDrive
 from wheelchair_gym.envs.backends import PlantState
 from wheelchair_gym.envs.config import TrackingConfig
 from wheelchair_gym.pybullet_sim.world import PybulletWorld
@@ -15,13 +16,16 @@ TIP_ANGLE = np.deg2rad(45.0)
 
 
 class PybulletBackend:
-    """One robot; ``step`` applies the torques and pushes for ``substeps`` physics steps."""
+    """One robot; ``step`` applies the torques and pushes for ``substeps`` physics steps. With a
+    ``drive`` the wheels get what the motor drive delivers, recomputed every physics step from
+    the wheels' speeds (docs/equations.md §8)."""
 
     n = 1
 
-    def __init__(self, cfg: TrackingConfig) -> None:
-        self.cfg = cfg
+    def __init__(self, cfg: TrackingConfig, drive: MotorDrive | None = None) -> None:
+        self.cfg, self.drive = cfg, drive
         self.substeps = cfg.substeps
+        self.wheel_torque = np.zeros((1, 2))
         self.world = PybulletWorld(
             cfg.robot_spec.params, physics_dt=1.0 / cfg.physics_rate, gui=cfg.render_mode == "human"
         )
@@ -35,15 +39,27 @@ class PybulletBackend:
             pose=pose,
             rolling_resistance=self.cfg.rolling_resistance,
         )
+        if self.drive is not None:
+            self.drive.reset(rows)
+            self.wheel_torque[:] = 0.0
 
     def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
         pushing = bool(push[0, 0] or push[0, 1])
         force = np.array([push[0, 0], push[0, 1], 0.0])
-        self.world.apply_wheel_torques(torque[0])  # held for every substep
+        if self.drive is None:
+            self.world.apply_wheel_torques(torque[0])  # held for every substep
+        delivered = np.zeros((1, 2))
+        h = 1.0 / self.cfg.physics_rate
         for _ in range(self.substeps):
+            if self.drive is not None:
+                speeds = self.world.drive_wheel_speeds()[None]
+                wheel = self.drive.step(torque, speeds, h)
+                self.world.apply_wheel_torques(wheel[0])
+                delivered += wheel
             if pushing:
                 self.world.apply_push(force)
             self.world.step()
+        self.wheel_torque = delivered / self.substeps
 
     def true_state(self) -> PlantState:
         s = self.world.state()
@@ -54,6 +70,15 @@ class PybulletBackend:
             wheel_speeds=np.asarray(s.wheel_speeds, dtype=float)[None],
             margin=np.array([s.stability_margin]),
             tipped=np.array([tipped]),
+            **(
+                {
+                    "wheel_angles": np.asarray(s.wheel_angles, dtype=float)[None],
+                    "wheel_torque": self.wheel_torque.copy(),
+                    "tilt": np.array([max(abs(s.roll), abs(s.pitch))]),
+                }
+                if self.drive is not None
+                else {}
+            ),
         )
 
     def render(self, trajectory: Trajectory, t: float) -> np.ndarray:

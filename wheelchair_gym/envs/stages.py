@@ -16,6 +16,8 @@ import numpy as np
 from wheelchair_gym.control.kinematic import KanayamaLaw, VelocityCommand
 from wheelchair_gym.dynamics.params import RobotParams
 from wheelchair_gym.dynamics.uncertainty import Envelope
+from wheelchair_gym.robots import RealPlant
+from wheelchair_gym.sensing import Encoders, Odometry, PoseEstimator, PositionFix
 from wheelchair_gym.trajectories import ReferenceSample, Trajectory
 
 COMMAND_FILTER_TAU = 0.1
@@ -252,3 +254,67 @@ class Reward(Stage):
             terms["reward_velocity"] = -self.velocity_weight * err.sum(axis=-1)
             total = total + terms["reward_velocity"]
         return total, terms
+
+
+class RealSensing(Stage):
+    """What a real chair knows of itself (``plant="real"``; docs/architecture.md §1): wheel
+    encoders on the real, miscalibrated wheels, odometry with the nominal geometry, a delayed
+    position fix and the pose estimator (``localization``: ``true``, ``odometry`` or
+    ``odometry+fix``). The measured velocities are the encoders' count-difference speeds through
+    the nominal forward kinematics (thesis 2.15), so their quantisation is real.
+
+    The first encoder read after a reset is the counters' reference: the motion during the first
+    control period is not counted (the robot starts at rest)."""
+
+    def __init__(self, n: int, robot: RobotParams, real: RealPlant, dt: float, start_pose) -> None:
+        self.dt, self.start_pose = dt, np.asarray(start_pose, dtype=float)
+        self.radius, self.half_track = robot.wheel_radius, robot.half_track
+        self.encoders = Encoders(n, real.counts_per_rev)
+        self.odometry = Odometry(n, robot, real.radius_error, real.track_error)
+        self.fusing = real.localization == "odometry+fix"
+        self.fix = PositionFix(
+            n, dt, real.fix_rate, real.fix_sigma, real.fix_heading_sigma, real.fix_latency
+        )
+        self.estimator = PoseEstimator(
+            n,
+            dt,
+            robot,
+            real.localization,
+            sigma=max(real.fix_sigma, 1e-6),
+            heading_sigma=max(real.fix_heading_sigma, 1e-6),
+        )
+
+    def reset(self, rows, rng) -> None:
+        self.encoders.reset(rows, rng)
+        self.odometry.reset(rows, rng, pose=self.start_pose)
+        self.fix.reset(rows, rng)
+        self.estimator.reset(rows, rng)
+
+    def step(self, wheel_angles, true_pose, t, rng) -> tuple[np.ndarray, np.ndarray]:
+        """The estimated pose (n, 3) and measured ``[v, w]`` (n, 2) at the control instant."""
+        _, speed = self.encoders.step(self.odometry.true_wheel_angles(wheel_angles), self.dt)
+        odometry = self.odometry.step(self.encoders.delta)
+        fix = self.fix.step(true_pose, t, rng) if self.fusing else None
+        pose = self.estimator.step(odometry, t, fix, true_pose)
+        R, L = self.radius, self.half_track
+        right, left = speed[:, 0], speed[:, 1]
+        return pose, np.stack([R * (right + left) / 2, R * (right - left) / (2 * L)], -1)
+
+
+class TipDetector(Stage):
+    """A tip that means a tip (docs/pybullet.md §6): the force-angle margin negative for at
+    least ``hold`` s in a row (a single physics step's load jump is no tip), or the body tilted
+    beyond ``angle`` rad."""
+
+    def __init__(self, n: int, hold: float, angle: float, dt: float) -> None:
+        self.steps = max(1, int(np.ceil(hold / dt - 1e-9)))
+        self.angle = angle
+        self.count = np.zeros(n, dtype=np.int64)
+
+    def reset(self, rows, rng) -> None:
+        self.count[rows] = 0
+
+    def step(self, margin: np.ndarray, tilt: np.ndarray) -> np.ndarray:
+        """Which robots have tipped (n,) bool."""
+        self.count = np.where(margin < 0, self.count + 1, 0)
+        return (self.count >= self.steps) | (tilt > self.angle)

@@ -9,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
+from wheelchair_gym.dynamics.drive import MotorDrive
 from wheelchair_gym.envs.backends import AnalyticBackend, Backend
 from wheelchair_gym.envs.config import TrackingConfig, make_config
 from wheelchair_gym.envs.core import OBS_LIMIT, TrackingCore
@@ -16,6 +17,7 @@ from wheelchair_gym.envs.core import OBS_LIMIT, TrackingCore
 
 def make_backend(cfg: TrackingConfig, n: int = 1) -> Backend:
     """The backend ``cfg.backend`` for ``n`` robots (PyBullet: n = 1 only)."""
+    drive = MotorDrive(cfg.real_plant_resolved.drive, n) if cfg.plant == "real" else None
     if cfg.backend == "analytic":
         return AnalyticBackend(
             cfg.robot_spec.params,
@@ -24,17 +26,21 @@ def make_backend(cfg: TrackingConfig, n: int = 1) -> Backend:
             cfg.substeps,
             cfg.rolling_resistance,
             cfg.disturbance,
+            drive,
         )
     from wheelchair_gym.envs.pybullet_backend import PybulletBackend
 
     if n != 1:
         raise ValueError("backend='pybullet' simulates one robot per env; use n=1")
-    return PybulletBackend(cfg)
+    return PybulletBackend(cfg, drive)
 
 
 def _first(value: np.ndarray):
-    """Robot 0's entry of a batched info array: an array copy, or a Python scalar."""
-    return value[0].copy() if value.ndim > 1 else value[0].item()
+    """Robot 0's entry of a batched info array: an array copy, or a Python scalar (the object
+    itself for an object array, e.g. ``termination_reason``)."""
+    if value.ndim > 1:
+        return value[0].copy()
+    return value[0] if value.dtype == object else value[0].item()
 
 
 def _spaces(core: TrackingCore) -> tuple[spaces.Box, spaces.Box]:

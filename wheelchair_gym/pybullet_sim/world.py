@@ -65,6 +65,7 @@ class RobotState:
     :param v: forward speed of the axle midpoint along the body x axis, m/s.
     :param w: yaw rate about the floor normal, rad/s.
     :param wheel_speeds: (2,) ``[right, left]`` drive-wheel speeds, rad/s (+ drives forward).
+    :param wheel_angles: (2,) ``[right, left]`` drive-wheel joint angles, rad.
     :param roll: rad, about the body x axis, + left side up (ZYX Euler angles relative to the
         floor).
     :param pitch: rad, about the body y axis, + nose down.
@@ -83,6 +84,7 @@ class RobotState:
     v: float
     w: float
     wheel_speeds: np.ndarray
+    wheel_angles: np.ndarray
     roll: float
     pitch: float
     cog: np.ndarray
@@ -355,6 +357,11 @@ class PybulletWorld:
         self._step_sim()
         self._steps += 1
 
+    def drive_wheel_speeds(self) -> np.ndarray:
+        """``[right, left]`` drive-wheel speeds now, rad/s (a motor drive reads them every
+        physics step)."""
+        return np.array([s[1] for s in self._get_joint_states(self._robot_id, self._drive)])
+
     def _not_ready(self) -> None:
         if self._client is None:
             raise RuntimeError("this PybulletWorld is closed")
@@ -409,7 +416,9 @@ class PybulletWorld:
         theta = math.atan2(rot[1, 0], rot[0, 0])
         pitch = math.asin(max(-1.0, min(1.0, -rot[2, 0])))
         roll = math.atan2(rot[2, 1], rot[2, 2])
-        wheel_speeds = np.array([s[1] for s in self._get_joint_states(rid, self._drive)])
+        drive = self._get_joint_states(rid, self._drive)
+        wheel_speeds = np.array([s[1] for s in drive])
+        wheel_angles = np.array([s[0] for s in drive])
 
         links = self._get_link_states(rid, self._links)
         pos = np.array([com] + [ls[0] for ls in links])
@@ -434,6 +443,7 @@ class PybulletWorld:
             v=float(v_origin @ rot[:, 0]),
             w=float(wz),
             wheel_speeds=wheel_speeds,
+            wheel_angles=wheel_angles,
             roll=roll,
             pitch=pitch,
             cog=cog,

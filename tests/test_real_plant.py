@@ -1,0 +1,95 @@
+"""plant="real": the real chair's stages inside the env (drive, latency, encoders, odometry and
+fix, sustained tip test) on both backends."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import wheelchair_gym  # noqa: F401  (registers the ids)
+from wheelchair_gym.envs.stages import TipDetector
+from wheelchair_gym.evaluation.rollout import rollout, zero_action
+
+CHAIR = "wheelchair_gym/WheelchairTrackResidual-v0"
+BACKENDS = ("analytic", "pybullet")
+
+
+def _episode(backend, seed=0, **kwargs):
+    env = gym.make(CHAIR, backend=backend, plant="real", **kwargs)
+    try:
+        return rollout(env, zero_action(env), seed)
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_real_plant_is_deterministic_bit_for_bit(backend):
+    a = _episode(backend, seed=3, episode_length=3.0)
+    b = _episode(backend, seed=3, episode_length=3.0)
+    for key in ("pose", "velocity", "torque", "wheel_torque", "command"):
+        np.testing.assert_array_equal(a.steps[key], b.steps[key])
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_real_chair_tracks_to_millimetres_not_tenths_of_millimetres(backend):
+    ideal = gym.make(CHAIR, backend=backend, episode_length=8.0)
+    ideal_error = rollout(ideal, zero_action(ideal), 0).steps["pos_error"]
+    ideal.close()
+    real = _episode(backend, episode_length=8.0).steps["pos_error"]
+    rms = np.sqrt(np.mean(real**2))
+    assert 1e-3 < rms < 0.1  # a real chair's magnitude: millimetres to centimetres
+    assert rms > 10 * np.sqrt(np.mean(ideal_error**2))
+
+
+def test_the_wheels_get_what_the_drive_delivers_not_the_command():
+    steps = _episode("analytic", episode_length=2.0).steps
+    gap = np.abs(steps["wheel_torque"] - steps["torque"])
+    assert gap.max() > 0.5  # current-loop lag, friction and backlash show
+
+
+def test_latency_shifts_the_torque_by_exactly_its_seconds():
+    env = gym.make(
+        "wheelchair_gym/WheelchairTrack-v0",
+        backend="analytic",
+        plant="real",
+        real_plant={"latency": 0.03},
+        episode_length=1.0,
+    )
+    env.reset(seed=0)
+    torques = [env.step(np.array([0.5, 0.5], dtype=np.float32))[-1]["torque"] for _ in range(6)]
+    np.testing.assert_array_equal(torques[:3], np.zeros((3, 2)))  # 3 control periods of 10 ms
+    np.testing.assert_allclose(torques[3:], np.full((3, 2), 20.0))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_termination_reason_says_path_lost_on_both_backends(backend):
+    episode = _episode(backend, max_tracking_error=0.001, episode_length=5.0)
+    assert episode.terminated
+    assert episode.last["termination_reason"] == "path_lost"
+    assert not episode.last["tipped"]
+    assert all(r is None for r in episode.steps["termination_reason"][:-1])
+
+
+def test_a_single_substep_load_jump_is_no_tip_but_a_sustained_one_is():
+    # The margin of a recorded false tip: positive, one negative step, positive again.
+    detector = TipDetector(1, hold=0.05, angle=np.radians(10), dt=0.01)
+    margins = [30.0, 25.0, -5.0, 28.0, 30.0]
+    assert not any(detector.step(np.array([m]), np.zeros(1))[0] for m in margins)
+    sustained = [detector.step(np.array([-1.0]), np.zeros(1))[0] for _ in range(5)]
+    assert sustained == [False] * 4 + [True]
+    assert detector.step(np.array([10.0]), np.array([np.radians(12)]))[0]  # tilted body
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"plant": "rel"}, "plant"),
+        ({"plant": "real", "real_plant": {"latencyy": 0.02}}, "latencyy"),
+        ({"real_plant": {"latency": 0.02}}, "plant='real'"),
+        ({"plant": "real", "real_plant": {"localization": "gps"}}, "localization"),
+        ({"plant": "real", "real_plant": {"counts_per_rev": 4}}, "counts_per_rev"),
+        ({"plant": "real", "real_plant": {"drive": {"backlash": -1}}}, "backlash"),
+    ],
+)
+def test_bad_real_plant_arguments_are_named(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make(CHAIR, backend="analytic", **kwargs)
