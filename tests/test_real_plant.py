@@ -93,3 +93,18 @@ def test_a_single_substep_load_jump_is_no_tip_but_a_sustained_one_is():
 def test_bad_real_plant_arguments_are_named(kwargs, match):
     with pytest.raises(ValueError, match=match):
         gym.make(CHAIR, backend="analytic", **kwargs)
+
+
+def test_a_reference_faster_than_the_drive_is_refused_unless_allowed():
+    fast = dict(backend="analytic", plant="real", trajectory_kwargs={"size": 3.0, "speed": 2.2})
+    with pytest.raises(ValueError, match="torque-speed limit.*allow_infeasible"):
+        gym.make(CHAIR, **fast)
+    gym.make(CHAIR, allow_infeasible=True, **fast).close()
+    with pytest.raises(ValueError, match="traction"):
+        gym.make(CHAIR, backend="analytic", plant="real", floor_friction=0.05)
+
+
+def test_the_controllers_see_the_estimate_and_info_carries_both_poses():
+    steps = _episode("analytic", episode_length=4.0).steps
+    gap = np.hypot(*(steps["estimated_pose"][:, :2] - steps["pose"][:, :2]).T)
+    assert 1e-4 < gap.max() < 0.2  # odometry + a 2.5 cm fix: not the truth, not lost

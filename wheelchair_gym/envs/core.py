@@ -16,6 +16,7 @@ from wheelchair_gym.control.kinematic import wrap_angle
 from wheelchair_gym.dynamics.params import Payload
 from wheelchair_gym.envs.backends import Backend, PlantState
 from wheelchair_gym.envs.config import TrackingConfig
+from wheelchair_gym.envs.feasibility import check_reference
 from wheelchair_gym.envs.stages import (
     ActionMixer,
     DelayedTorque,
@@ -120,6 +121,8 @@ class TrackingCore:
         self.real = cfg.plant == "real"
         if self.real:
             real = cfg.real_plant_resolved
+            if not cfg.allow_infeasible:
+                check_reference(cfg, self.reference.table, self.dt)
             start = self.reference.trajectory.initial_pose()
             self.latency = Latency(n, 2, self.dt, delay=real.latency)
             self.real_sensing = RealSensing(n, spec.params, real, self.dt, start)
@@ -261,6 +264,7 @@ class TrackingCore:
         }
         if self.real:
             info["wheel_torque"] = truth.wheel_torque
+            info["estimated_pose"] = self.estimator.pose.copy()
         return StepResult(obs, reward, terminated, truncated, info)
 
     def state_info(self) -> dict[str, np.ndarray]:
