@@ -36,6 +36,11 @@ class RealPlant:
     :param fix_sigma: m, its position noise (std per axis).
     :param fix_heading_sigma: rad, its heading noise.
     :param fix_latency: s, its delivery delay.
+    :param caster_friction: N m, Coulomb friction of each caster's swivel (PyBullet).
+    :param caster_damping: N m s/rad, viscous damping of each swivel (PyBullet).
+    :param caster_scrub: m, caster contact-patch radius for the scrub torque (PyBullet).
+    :param tyre_stiffness: N/m, vertical stiffness of the drive tyres' contact (PyBullet).
+    :param tyre_damping: N s/m, its damping (PyBullet).
     :param tip_hold: s, how long the stability margin must stay negative to count as a tip.
     :param tip_angle: rad, roll or pitch beyond which the body has tipped.
     """
@@ -50,6 +55,11 @@ class RealPlant:
     fix_sigma: float
     fix_heading_sigma: float
     fix_latency: tuple[float, float]
+    caster_friction: float
+    caster_damping: float
+    caster_scrub: float
+    tyre_stiffness: float
+    tyre_damping: float
     tip_hold: float = 0.05
     tip_angle: float = math.radians(10.0)
 
@@ -166,6 +176,11 @@ LAB_DDMR = RobotSpec(
         fix_sigma=0.01,
         fix_heading_sigma=0.01,
         fix_latency=(0.02, 0.05),
+        caster_friction=0.01,  # estimate: small ball-bearing swivel
+        caster_damping=0.001,  # estimate
+        caster_scrub=0.003,  # estimate: 3 mm patch of a 2.5 cm caster
+        tyre_stiffness=0.0,  # rigid: hard rubber 12 cm wheels
+        tyre_damping=0.0,
     ),
 )
 
@@ -224,6 +239,11 @@ POWER_WHEELCHAIR = RobotSpec(
         fix_sigma=0.025,
         fix_heading_sigma=0.02,
         fix_latency=(0.05, 0.1),
+        caster_friction=1.0,  # estimate: swivel Coulomb 0.3-1.5 N m
+        caster_damping=0.05,  # estimate
+        caster_scrub=0.0125,  # estimate: patch radius 1-1.5 cm
+        tyre_stiffness=1.5e5,  # estimate: pneumatic drive tyre 1-2e5 N/m
+        tyre_damping=1.5e3,  # estimate: damping ratio ~0.3 on the chair's mass
     ),
 )
 

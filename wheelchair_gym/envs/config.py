@@ -161,6 +161,11 @@ def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
         "fix_sigma": (0.0, 1.0),
         "fix_heading_sigma": (0.0, 1.0),
         "tip_hold": (0.0, 1.0),
+        "caster_friction": (0.0, 100.0),
+        "caster_damping": (0.0, 100.0),
+        "caster_scrub": (0.0, 0.1),
+        "tyre_stiffness": (0.0, 1e8),
+        "tyre_damping": (0.0, 1e6),
         "tip_angle": (0.0, math.pi / 2),
     }
     for key, (low, high) in limits.items():

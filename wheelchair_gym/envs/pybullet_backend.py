@@ -26,6 +26,11 @@ class PybulletBackend:
         self.cfg, self.drive = cfg, drive
         self.substeps = cfg.substeps
         self.wheel_torque = np.zeros((1, 2))
+        real = cfg.real_plant_resolved
+        keys = ("caster_friction", "caster_damping", "caster_scrub", "tyre_stiffness")
+        self.contact = (
+            {k: getattr(real, k) for k in (*keys, "tyre_damping")} if cfg.plant == "real" else {}
+        )
         self.world = PybulletWorld(
             cfg.robot_spec.params, physics_dt=1.0 / cfg.physics_rate, gui=cfg.render_mode == "human"
         )
@@ -38,6 +43,7 @@ class PybulletBackend:
             cross_slope=self.cfg.cross_slope,
             pose=pose,
             rolling_resistance=self.cfg.rolling_resistance,
+            **self.contact,
         )
         if self.drive is not None:
             self.drive.reset(rows)

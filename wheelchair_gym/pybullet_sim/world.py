@@ -191,6 +191,11 @@ class PybulletWorld:
         cross_slope: float = 0.0,
         pose: tuple[float, float, float] = (0.0, 0.0, 0.0),
         rolling_resistance: float = ROLLING_RESISTANCE,
+        caster_friction: float = 0.0,
+        caster_damping: float = 0.0,
+        caster_scrub: float = 0.0,
+        tyre_stiffness: float = 0.0,
+        tyre_damping: float = 0.0,
     ) -> None:
         """Start a new episode: an empty world, the floor, the robot with ``payload`` at rest.
 
@@ -203,6 +208,16 @@ class PybulletWorld:
         :param cross_slope: rad, the floor rises along +y (a robot at ``theta = 0`` leans right).
         :param pose: ``(x, y, theta)`` of the axle midpoint on the floor.
         :param rolling_resistance: Crr of every wheel and caster (see :meth:`step`).
+        :param caster_friction: N m, Coulomb friction of each caster's swivel bearing.
+        :param caster_damping: N m s/rad, viscous damping of each swivel.
+        :param caster_scrub: m, radius ``a`` of a caster's contact patch: turning the caster on
+            the spot costs the scrub torque ``(2/3) mu N a`` (a uniformly loaded disc), ``N``
+            the caster's normal force of the previous step, ``mu`` the floor's friction.
+        :param tyre_stiffness: N/m, vertical stiffness of the drive tyres' contact (0: rigid).
+        :param tyre_damping: N s/m, its damping (with a stiffness).
+
+        The caster and tyre terms are the real plant's (docs/pybullet.md §2); with their zero
+        defaults the swivels are free and the contacts rigid.
 
         Ramps tilt gravity instead of the floor: for a uniform plane the two are the same physics
         (everything is rotated rigidly together; gravity is the only field), and the floor stays
@@ -217,6 +232,16 @@ class PybulletWorld:
             raise ValueError(f"floor_friction must be >= 0, got {floor_friction!r}")
         if not (math.isfinite(rolling_resistance) and rolling_resistance >= 0):
             raise ValueError(f"rolling_resistance must be a Crr >= 0, got {rolling_resistance!r}")
+        contact = {
+            "caster_friction": caster_friction,
+            "caster_damping": caster_damping,
+            "caster_scrub": caster_scrub,
+            "tyre_stiffness": tyre_stiffness,
+            "tyre_damping": tyre_damping,
+        }
+        for name, value in contact.items():
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         c = self.client
         urdf = urdf_with_payload(self.robot, payload, self._urdf_source)
         with open(self._urdf_file, "w") as fh:
@@ -249,6 +274,17 @@ class PybulletWorld:
             forces=[0.0] * len(revolute),
         )  # fmt: skip
 
+        if caster_damping > 0:
+            for j in self._swivels:
+                c.changeDynamics(rid, j, jointDamping=caster_damping)
+        if tyre_stiffness > 0:
+            for j in self._drive:
+                c.changeDynamics(
+                    rid, j, contactStiffness=tyre_stiffness, contactDamping=tyre_damping
+                )
+        self._swivel_friction = float(caster_friction)
+        self._scrub = 2.0 / 3.0 * floor_friction * caster_scrub  # x N: the scrub torque
+        self._swivel_resists = caster_friction > 0 or caster_scrub > 0
         self._crr = float(rolling_resistance)
         self._torque = np.zeros(2)
         self._normal = np.zeros(len(self._rolling_joints))
@@ -282,6 +318,8 @@ class PybulletWorld:
         )
         self._drive = [by_name[_DRIVE[0]], by_name[_DRIVE[1]]]
         self._rolling_joints = self._drive + casters
+        names = {j: name for name, j in by_name.items()}
+        self._swivels = [by_name[names[j].replace("_axle", "_swivel")] for j in casters]
         radii = [self.robot.wheel_radius] * 2
         for j in casters:
             shape = c.getCollisionShapeData(rid, j)[0]
@@ -334,8 +372,7 @@ class PybulletWorld:
         if rid < 0:
             self._not_ready()
         joints = self._rolling_joints
-        if self._crr > 0.0:
-            speeds = np.array([s[1] for s in self._get_joint_states(rid, joints)])
+        if self._crr > 0.0 or self._swivel_resists:
             contacts = self._get_contacts(rid, self._plane_id)
             normal = self._normal
             normal[:] = 0.0
@@ -344,6 +381,14 @@ class PybulletWorld:
                 k = index.get(cp[3])
                 if k is not None:
                     normal[k] += cp[9]
+        if self._swivel_resists:  # a velocity motor held at 0 with a bounded force: Coulomb
+            resist = self._swivel_friction + self._scrub * normal[2:]
+            self._set_motors(
+                rid, self._swivels, p.VELOCITY_CONTROL,
+                targetVelocities=[0.0] * len(self._swivels), forces=resist.tolist(),
+            )  # fmt: skip
+        if self._crr > 0.0:
+            speeds = np.array([s[1] for s in self._get_joint_states(rid, joints)])
             forces = -self._crr * normal * self._radii * np.tanh(speeds / ROLLING_EPS)
             forces[:2] += self._torque
         else:
