@@ -325,6 +325,31 @@ def test_free_casters_let_the_robot_turn_at_the_kinematic_rate(worlds, robot):
     assert s.v == pytest.approx(R * (right + left) / 2, rel=0.03, abs=1e-3)
 
 
+def test_swivel_friction_and_scrub_hold_a_pivot_until_the_drive_overcomes_them(worlds):
+    # Pivoting from rest, the casters (0.58 m ahead) must swivel. The drive moment 2 tau L / R
+    # loads each caster sideways with F = moment / (2 x 0.58), which twists its swivel by
+    # F x trail (0.05 m). Swivel friction 1 N m + scrub (2/3) 0.8 N 0.0125 m (N ~ 300 N) ~ 3 N m
+    # holds that at 12 N m per wheel (F ~ 33 N, 1.6 N m) but not at 35 N m (F ~ 96 N, 4.8 N m).
+    w = worlds["power_wheelchair"]
+    stiff = {"caster_friction": 1.0, "caster_scrub": 0.0125}
+    yaw = {}
+    for name, tau, kw in (("free", 12.0, {}), ("held", 12.0, stiff), ("forced", 35.0, stiff)):
+        w.reset(heavy(POWER_WHEELCHAIR), **kw)
+        run(w, 240, (tau, -tau))  # 1 s
+        yaw[name] = w.state().pose[2]
+    assert yaw["free"] > 0.5
+    assert abs(yaw["held"]) < 1e-3
+    assert yaw["forced"] > 0.5
+
+
+@pytest.mark.parametrize(
+    "kwarg", ["caster_friction", "caster_damping", "caster_scrub", "tyre_stiffness"]
+)
+def test_contact_parameters_must_be_non_negative(worlds, kwarg):
+    with pytest.raises(ValueError, match=kwarg):
+        worlds["lab_ddmr"].reset(heavy(LAB_DDMR), **{kwarg: -1.0})
+
+
 def test_same_inputs_same_episode(worlds):
     w = worlds["lab_ddmr"]
     out = []

@@ -91,9 +91,12 @@ class TrackingEnv(gym.Env):
     floor friction uniform in ``floor_friction``. All draws come from the env's seeded generator.
 
     ## Episode end
-    ``terminated`` when the robot tips (force-angle stability margin below zero, or PyBullet roll
-    or pitch past 45 degrees) or loses the path (``d_e > max_tracking_error``: 0.5 m lab DDMR,
-    1.0 m wheelchair); ``truncated`` at ``episode_length`` seconds.
+    ``terminated`` when the robot tips or loses the path (``d_e > max_tracking_error``: 0.5 m lab
+    DDMR, 1.0 m wheelchair); ``info["termination_reason"]`` says which (``"tipped"``,
+    ``"path_lost"``, ``None``), the same on both backends. A tip: on the ideal plant the
+    force-angle stability margin below zero or PyBullet roll or pitch past 45 degrees; on the
+    real plant the margin negative for ``tip_hold`` (50 ms) in a row or roll or pitch past
+    ``tip_angle`` (10 degrees). ``truncated`` at ``episode_length`` seconds.
 
     ## Info
     Every step: ``t`` (s), ``pos_error`` (m, to the reference point), ``pose`` and
@@ -122,10 +125,18 @@ class TrackingEnv(gym.Env):
     ``sensor_noise`` (std of wheel speeds, rad/s), ``actuation_delay`` (control steps),
     ``control_rate``/``physics_rate`` (Hz; the second a multiple of the first),
     ``episode_length`` (s), ``residual_fraction``, ``max_tracking_error`` (m),
-    ``velocity_error_weight``, ``render_mode``.
+    ``velocity_error_weight``, ``render_mode``; ``plant`` (``ideal`` default, or ``real``: the
+    motor drive, latency in seconds, encoders, odometry with calibration error fused with a
+    delayed position fix, caster friction and scrub and compliant tyres on PyBullet, the
+    sustained tip test; per-robot defaults in ``RobotSpec.real``), ``real_plant`` (a dict of
+    overrides of those defaults, ``drive`` a dict of DriveParams fields), ``allow_infeasible``
+    (the real plant refuses a reference its drive or the floor cannot follow unless True). With
+    ``plant="real"`` the info also has ``wheel_torque`` (what the drive delivered; ``torque`` is
+    the command reaching the driver) and ``estimated_pose`` (what the controllers saw).
 
     ## Version history
-    - v0: first release.
+    - v0: first release; ``plant="real"``, ``termination_reason`` added (the ideal plant
+      unchanged).
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 25}
