@@ -108,3 +108,18 @@ def test_the_controllers_see_the_estimate_and_info_carries_both_poses():
     steps = _episode("analytic", episode_length=4.0).steps
     gap = np.hypot(*(steps["estimated_pose"][:, :2] - steps["pose"][:, :2]).T)
     assert 1e-4 < gap.max() < 0.2  # odometry + a 2.5 cm fix: not the truth, not lost
+
+
+@pytest.mark.parametrize("env_id", [CHAIR.replace("Residual", ""), "wheelchair_gym/DDMRTrack-v0"])
+def test_backends_agree_on_the_real_plant_within_the_stated_tolerance(env_id):
+    from wheelchair_gym.evaluation.sim_to_sim import (
+        NO_CONTACT_TERMS,
+        REAL_PLANT_IAE_RATIO,
+        compare_backends,
+    )
+
+    (row,) = compare_backends(
+        env_id, ("2tsm",), episode_length=8.0, plant="real", real_plant=NO_CONTACT_TERMS
+    )
+    low, high = REAL_PLANT_IAE_RATIO
+    assert low < row["iae_ratio_v"] < high and low < row["iae_ratio_w"] < high

@@ -19,6 +19,19 @@ from wheelchair_gym.evaluation.rollout import rollout, zero_action
 AGREEMENT_TOLERANCE = {"v": 0.01, "w": 0.02}
 """Stated tolerance: over a whole episode, the two backends' velocities under the 2TSM differ by
 at most 1 % of the peak reference speed in v and 2 % of the peak reference yaw rate in w."""
+REAL_PLANT_IAE_RATIO = (0.8, 1.25)
+"""Stated tolerance on ``plant="real"`` with the PyBullet-only caster and tyre terms off (the
+analytic model has no lumped equivalent yet): each channel's IAE of the 2TSM on PyBullet is
+within this factor of the analytic backend's. Instantaneous gaps are not bounded: encoder
+quantisation makes them large while the integrals agree. With the casters on, the yaw IAE on
+PyBullet is about 12 times the analytic one."""
+NO_CONTACT_TERMS = {
+    "caster_friction": 0.0,
+    "caster_damping": 0.0,
+    "caster_scrub": 0.0,
+    "tyre_stiffness": 0.0,
+    "tyre_damping": 0.0,
+}
 
 
 def record_velocities(env_id: str, backend: str, controller: str, **kwargs) -> dict:
