@@ -63,7 +63,7 @@ def test_different_seeds_give_different_payloads():
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_zero_residual_is_2tsm_exactly(backend):
-    env = gym.make("wheelchair_gym/WheelchairTrackResidual-v0", backend=backend)
+    env = gym.make("wheelchair_gym/WheelchairTrackResidual-v0", backend=backend, plant="ideal")
     env.reset(seed=0)
     for _ in range(50):
         *_, info = env.step(np.zeros(2, dtype=np.float32))
@@ -78,6 +78,7 @@ def test_zero_residual_torque_is_the_2tsm_law_on_the_measured_velocities():
     env = gym.make(
         "wheelchair_gym/DDMRTrack-v0",
         backend="analytic",
+        plant="ideal",
         action_mode="residual",
         payload=payload,
         rolling_resistance=0.0,
@@ -137,7 +138,12 @@ def test_bad_kwargs_name_the_argument(kwargs, match):
 
 
 def test_vector_env_batches_the_single_env():
-    kw = {"payload": {"mass": 80.0, "offset_x": 0.05, "offset_y": -0.1, "height": 0.75}}
+    # On the ideal plant: the real plant's per-episode sensing draws are batched over the reset
+    # rows, so a vector env and single envs draw them in a different order.
+    kw = {
+        "payload": {"mass": 80.0, "offset_x": 0.05, "offset_y": -0.1, "height": 0.75},
+        "plant": "ideal",
+    }
     vec = gym.make_vec(
         "wheelchair_gym/WheelchairTrack-v0",
         num_envs=3,
@@ -189,7 +195,7 @@ def test_rgb_array_render_is_not_blank(backend):
 def test_backends_agree_within_the_stated_tolerance(env_id):
     from wheelchair_gym.evaluation.sim_to_sim import AGREEMENT_TOLERANCE, compare_backends
 
-    (row,) = compare_backends(env_id, ("2tsm",), episode_length=8.0)
+    (row,) = compare_backends(env_id, ("2tsm",), episode_length=8.0, plant="ideal")
     assert row["max_gap_v"] < AGREEMENT_TOLERANCE["v"]
     assert row["max_gap_w"] < AGREEMENT_TOLERANCE["w"]
     assert 0.5 < row["iae_ratio_v"] < 2.0 and 0.5 < row["iae_ratio_w"] < 2.0

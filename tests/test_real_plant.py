@@ -31,7 +31,7 @@ def test_real_plant_is_deterministic_bit_for_bit(backend):
 
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_real_chair_tracks_to_millimetres_not_tenths_of_millimetres(backend):
-    ideal = gym.make(CHAIR, backend=backend, episode_length=8.0)
+    ideal = gym.make(CHAIR, backend=backend, plant="ideal", episode_length=8.0)
     ideal_error = rollout(ideal, zero_action(ideal), 0).steps["pos_error"]
     ideal.close()
     real = _episode(backend, episode_length=8.0).steps["pos_error"]
@@ -84,7 +84,7 @@ def test_a_single_substep_load_jump_is_no_tip_but_a_sustained_one_is():
     [
         ({"plant": "rel"}, "plant"),
         ({"plant": "real", "real_plant": {"latencyy": 0.02}}, "latencyy"),
-        ({"real_plant": {"latency": 0.02}}, "plant='real'"),
+        ({"plant": "ideal", "real_plant": {"latency": 0.02}}, "plant='real'"),
         ({"plant": "real", "real_plant": {"localization": "gps"}}, "localization"),
         ({"plant": "real", "real_plant": {"counts_per_rev": 4}}, "counts_per_rev"),
         ({"plant": "real", "real_plant": {"drive": {"backlash": -1}}}, "backlash"),

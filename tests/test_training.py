@@ -265,7 +265,7 @@ def test_zero_residual_is_2tsm(tmp_path, name):
     cfg = load_config(CONFIGS / f"{name}.yaml").with_overrides(seed=4)
     normalizer, model, state = make_model(cfg, cfg.seed, tmp_path)
     assert state is None
-    env = gym.make(cfg.env_id, **cfg.train_env_kwargs)
+    env = gym.make(cfg.env_id, **{**cfg.train_env_kwargs, "plant": "ideal"})
     obs, _ = env.reset(seed=2)
     for _ in range(100):
         action, _ = model.predict(normalizer.normalize_obs(obs), deterministic=True)

@@ -1,7 +1,7 @@
 # PPO from scratch: wheel torques a * 40 N m, no controller in the loop, randomised wheelchair task.
 algorithm: PPO
 env_id: wheelchair_gym/WheelchairTrack-v0
-env_kwargs: {backend: analytic}
+env_kwargs: {plant: ideal, backend: analytic}
 n_envs: 16
 normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
 seeds: [0, 1, 2]

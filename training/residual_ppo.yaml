@@ -3,7 +3,7 @@
 # zero_init_action + log_std_init -3 (std 0.05): at step 0 the deterministic policy is 2TSM exactly.
 algorithm: PPO
 env_id: wheelchair_gym/WheelchairTrackResidual-v0
-env_kwargs: {backend: analytic, residual_fraction: 0.25}
+env_kwargs: {plant: ideal, backend: analytic, residual_fraction: 0.25}
 n_envs: 16
 normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
 seeds: [0, 1, 2]

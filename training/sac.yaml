@@ -4,7 +4,7 @@
 # deterministic policy is 2TSM. target_entropy -3 keeps exploration near std 0.05.
 algorithm: SAC
 env_id: wheelchair_gym/WheelchairTrackResidual-v0
-env_kwargs: {backend: analytic, residual_fraction: 0.25}
+env_kwargs: {plant: ideal, backend: analytic, residual_fraction: 0.25}
 n_envs: 4
 normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
 seeds: [0, 1, 2]

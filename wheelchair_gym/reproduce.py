@@ -50,6 +50,7 @@ class ThesisScenario:
         """The env keywords of one run (``duration`` None: the whole trajectory)."""
         return {
             "backend": "analytic",
+            "plant": "ideal",
             "trajectory": trajectory,
             "trajectory_kwargs": THESIS_TRAJECTORIES.get(trajectory, {}),
             "action_mode": "residual",

@@ -67,7 +67,7 @@ class TrackingConfig:
     max_tracking_error: float | None = None
     velocity_error_weight: float = 0.0
     render_mode: str | None = None
-    plant: str = "ideal"
+    plant: str = "real"
     real_plant: dict = field(default_factory=dict)
     allow_infeasible: bool = False
 

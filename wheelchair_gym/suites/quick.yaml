@@ -11,18 +11,21 @@ scenarios:
   - name: ddmr-circle-centre
     env_id: wheelchair_gym/DDMRTrack-v0
     env: &ddmr
+      plant: ideal
       payload: {mass: 3.5}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
   - name: ddmr-circle-left5cm
     env_id: wheelchair_gym/DDMRTrack-v0
     env:
+      plant: ideal
       payload: {mass: 3.5, offset_y: 0.05}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
   - name: ddmr-square-centre
     env_id: wheelchair_gym/DDMRTrack-v0
     env:
+      plant: ideal
       <<: *ddmr
       trajectory: square
       trajectory_kwargs: {side: 1.0}
@@ -30,6 +33,7 @@ scenarios:
   - name: ddmr-square-left5cm
     env_id: wheelchair_gym/DDMRTrack-v0
     env:
+      plant: ideal
       payload: {mass: 3.5, offset_y: 0.05}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
@@ -42,6 +46,7 @@ scenarios:
       The power wheelchair with a 100 kg user sitting 15 cm forward (the controllers assume
       75 kg centred), so that the pretrained wheelchair agents appear beside the controllers.
     env:
+      plant: ideal
       payload: {mass: 100.0, offset_x: 0.15}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005

@@ -9,13 +9,14 @@ seeds: [0, 1, 2]
 scenarios:
   - name: ddmr-circle-centre
     env_id: wheelchair_gym/DDMRTrack-v0
-    env: {payload: {mass: 3.5}, floor_friction: [0.7, 0.9], sensor_noise: 0.005}
+    env: {plant: ideal, payload: {mass: 3.5}, floor_friction: [0.7, 0.9], sensor_noise: 0.005}
   - name: ddmr-circle-left5cm
     env_id: wheelchair_gym/DDMRTrack-v0
-    env: {payload: {mass: 3.5, offset_y: 0.05}, floor_friction: [0.7, 0.9], sensor_noise: 0.005}
+    env: {plant: ideal, payload: {mass: 3.5, offset_y: 0.05}, floor_friction: [0.7, 0.9], sensor_noise: 0.005}
   - name: ddmr-square-centre
     env_id: wheelchair_gym/DDMRTrack-v0
     env:
+      plant: ideal
       payload: {mass: 3.5}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
@@ -25,6 +26,7 @@ scenarios:
   - name: ddmr-square-left5cm
     env_id: wheelchair_gym/DDMRTrack-v0
     env:
+      plant: ideal
       payload: {mass: 3.5, offset_y: 0.05}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
@@ -35,6 +37,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "a 50 kg user, centred, dry floor"
     env:
+      plant: ideal
       payload: {mass: 50.0}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
@@ -42,6 +45,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "the nominal 75 kg user, centred, dry floor"
     env:
+      plant: ideal
       payload: {mass: 75.0}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
@@ -49,6 +53,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "a 100 kg user, centred, dry floor"
     env:
+      plant: ideal
       payload: {mass: 100.0}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
@@ -56,6 +61,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "a 100 kg user leaning 15 cm forward"
     env:
+      plant: ideal
       payload: {mass: 100.0, offset_x: 0.15}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
@@ -63,6 +69,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "a 75 kg user sitting 15 cm to the left"
     env:
+      plant: ideal
       payload: {mass: 75.0, offset_y: 0.15}
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
@@ -70,6 +77,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "75 kg on a wet floor (friction 0.35-0.45)"
     env:
+      plant: ideal
       payload: {mass: 75.0}
       floor_friction: [0.35, 0.45]
       sensor_noise: 0.005
@@ -77,6 +85,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "75 kg on a 1:12 ramp (the ADA maximum), the figure-eight across it"
     env:
+      plant: ideal
       payload: {mass: 75.0}
       slope: 0.0831
       floor_friction: [0.7, 0.9]
@@ -85,6 +94,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "75 kg on a 1:12 cross slope"
     env:
+      plant: ideal
       payload: {mass: 75.0}
       cross_slope: 0.0831
       floor_friction: [0.7, 0.9]
@@ -93,6 +103,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "75 kg, pushed at the CoG 0.5 times a second with 40-80 N for 0.2 s"
     env:
+      plant: ideal
       payload: {mass: 75.0}
       push: {rate: 0.5, force: [40.0, 80.0], duration: 0.2}
       floor_friction: [0.7, 0.9]
@@ -101,6 +112,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "75 kg, wheel-speed noise of 0.05 rad/s (std)"
     env:
+      plant: ideal
       payload: {mass: 75.0}
       sensor_noise: 0.05
       floor_friction: [0.7, 0.9]
@@ -108,6 +120,7 @@ scenarios:
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: "a user drawn per seed: 50-100 kg, CoG up to 15 cm off in any direction"
     env:
+      plant: ideal
       randomize: true
       floor_friction: [0.7, 0.9]
       sensor_noise: 0.005
