@@ -125,18 +125,18 @@ class TrackingEnv(gym.Env):
     ``sensor_noise`` (std of wheel speeds, rad/s), ``actuation_delay`` (control steps),
     ``control_rate``/``physics_rate`` (Hz; the second a multiple of the first),
     ``episode_length`` (s), ``residual_fraction``, ``max_tracking_error`` (m),
-    ``velocity_error_weight``, ``render_mode``; ``plant`` (``ideal`` default, or ``real``: the
-    motor drive, latency in seconds, encoders, odometry with calibration error fused with a
-    delayed position fix, caster friction and scrub and compliant tyres on PyBullet, the
-    sustained tip test; per-robot defaults in ``RobotSpec.real``), ``real_plant`` (a dict of
+    ``velocity_error_weight``, ``render_mode``; ``plant`` (``real`` default, or ``ideal``, the
+    first release's chair; ``real``: the motor drive, latency in seconds, encoders, odometry with
+    calibration error fused with a delayed position fix, caster friction and scrub and compliant
+    tyres on PyBullet, the sustained tip test; per-robot defaults in ``RobotSpec.real``), ``real_plant`` (a dict of
     overrides of those defaults, ``drive`` a dict of DriveParams fields), ``allow_infeasible``
     (the real plant refuses a reference its drive or the floor cannot follow unless True). With
     ``plant="real"`` the info also has ``wheel_torque`` (what the drive delivered; ``torque`` is
     the command reaching the driver) and ``estimated_pose`` (what the controllers saw).
 
     ## Version history
-    - v0: first release; ``plant="real"``, ``termination_reason`` added (the ideal plant
-      unchanged).
+    - v0: first release; then ``plant="real"`` (now the default) and ``termination_reason``
+      added, ``plant="ideal"`` reproducing the first release.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 25}
