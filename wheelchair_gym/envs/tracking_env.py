@@ -128,9 +128,10 @@ class TrackingEnv(gym.Env):
     ``velocity_error_weight``, ``render_mode``; ``plant`` (``real`` default, or ``ideal``, the
     first release's chair; ``real``: the motor drive, latency in seconds, encoders, odometry with
     calibration error fused with a delayed position fix, caster friction and scrub and compliant
-    tyres on PyBullet, the sustained tip test; per-robot defaults in ``RobotSpec.real``), ``real_plant`` (a dict of
-    overrides of those defaults, ``drive`` a dict of DriveParams fields), ``allow_infeasible``
-    (the real plant refuses a reference its drive or the floor cannot follow unless True). With
+    tyres on PyBullet, the sustained tip test; per-robot defaults in ``RobotSpec.real``),
+    ``real_plant`` (a dict of overrides of those defaults, ``drive`` a dict of DriveParams
+    fields), ``allow_infeasible`` (the real plant refuses a reference its drive or the floor
+    cannot follow unless True). With
     ``plant="real"`` the info also has ``wheel_torque`` (what the drive delivered; ``torque`` is
     the command reaching the driver) and ``estimated_pose`` (what the controllers saw).
 
