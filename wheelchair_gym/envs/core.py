@@ -202,18 +202,21 @@ class TrackingCore:
 
     # ---------------------------------------------------------------------------- stepping
 
-    def _sense(self, rng: np.random.Generator, rows=slice(None)) -> None:
-        """Read the plant, estimate the state of ``rows``, and run the outer loop on the
-        estimate at the new control instant (the command for the next period)."""
+    def _sense(self, rng: np.random.Generator, reset_rows: np.ndarray | None = None) -> None:
+        """Read the plant, estimate the state (of every robot after a control step, of
+        ``reset_rows`` after their reset), and run the outer loop on the estimate at the new
+        control instant (the command for the next period)."""
         self.truth = truth = self.backend.true_state()
+        rows = slice(None) if reset_rows is None else reset_rows
         if not self.real:
             measured_qd = self.sensors.step(truth.wheel_speeds[rows], rng)
             self.estimator.step(rows, truth.pose[rows], measured_qd)
-        elif isinstance(rows, slice):  # a control step: every robot's sensors read
+        elif reset_rows is None:  # a control step: every robot's sensors read
             pose, qd = self.real_sensing.step(truth.wheel_angles, truth.pose, self.t, rng)
             self.estimator.step(rows, pose, qd)
         else:  # a reset: the estimate starts at the start pose, at rest
-            self.estimator.step(rows, self.real_sensing.start_pose, np.zeros((len(rows), 2)))
+            start = self.real_sensing.start_pose
+            self.estimator.step(rows, start, np.zeros((len(reset_rows), 2)))
         self.ref_now = self.reference.at(self.step_count)
         self.outer.track(self.estimator.pose, self.estimator.qd, self.ref_now)
 
