@@ -54,14 +54,17 @@ class PybulletBackend:
         force = np.array([push[0, 0], push[0, 1], 0.0])
         if self.drive is None:
             self.world.apply_wheel_torques(torque[0])  # held for every substep
+            for _ in range(self.substeps):
+                if pushing:
+                    self.world.apply_push(force)
+                self.world.step()
+            return
         delivered = np.zeros((1, 2))
         h = 1.0 / self.cfg.physics_rate
         for _ in range(self.substeps):
-            if self.drive is not None:
-                speeds = self.world.drive_wheel_speeds()[None]
-                wheel = self.drive.step(torque, speeds, h)
-                self.world.apply_wheel_torques(wheel[0])
-                delivered += wheel
+            wheel = self.drive.step(torque, self.world.drive_wheel_speeds()[None], h)
+            self.world.apply_wheel_torques(wheel[0])
+            delivered += wheel
             if pushing:
                 self.world.apply_push(force)
             self.world.step()
