@@ -1,4 +1,5 @@
-"""A dynamic tip on the default real plant: a wheelie-over at a full-torque start up a 1:12 ramp.
+"""A dynamic tip on the real plant: a wheelie-over at a full-torque start up a 1:12 ramp, without
+the anti-tip rollers; with them (the chair's default) the same start rocks back onto them.
 
 The manoeuvre: a 100 kg user sitting back (CoG 15 cm behind the seat centre), the chair at rest
 facing up a 1:12 ramp (the steepest the env takes), both wheels commanded the full 40 N m from
@@ -14,6 +15,11 @@ at t = 0.11 s with the body pitched ~1.4 deg; the sustained tip test (50 ms) end
 To time the tilt the episode must outlive the default tip test, so a second run of the same seed
 raises ``tip_hold`` to 1 s and ``tip_angle`` to 80 deg; the detector does not act on the physics,
 so both runs are identical up to the first one's end (asserted).
+
+With the rollers (30 cm behind the axle, 4 cm clear: rest pitch 7.8 deg) the chair rears up within
+~0.3 s, lands on them at 7.8-7.9 deg nose up, drives on
+up the ramp on the rollers and the drive wheels, and leaves the slow reference: the episode ends
+as ``"path_lost"`` at ~1.3 s; the margin never goes negative.
 """
 
 import math
@@ -24,6 +30,7 @@ import numpy as np
 import pytest
 
 import wheelchair_gym  # noqa: F401  (registers the ids)
+from wheelchair_gym.robots import POWER_WHEELCHAIR
 
 CHAIR = "wheelchair_gym/WheelchairTrack-v0"
 RAMP = math.atan(1 / 12)
@@ -36,9 +43,10 @@ WHEELIE_START = {
     "payload": {"mass": 100.0, "offset_x": -0.15},
     "slope": RAMP,
 }
+NO_ANTI_TIP = {"anti_tip": False}
 FULL_FORWARD = np.array([1.0, 1.0], dtype=np.float32)
 """Both wheels at +40 N m (the torque limit), from rest."""
-WATCH_TILT = {"tip_hold": 1.0, "tip_angle": math.radians(80.0)}
+WATCH_TILT = {**NO_ANTI_TIP, "tip_hold": 1.0, "tip_angle": math.radians(80.0)}
 """Overrides that keep the episode going until the chair is nearly on its back."""
 DT = 0.01
 TEN_DEG = math.radians(10.0)
@@ -78,10 +86,10 @@ def _wheelie(seed: int, **overrides) -> Series:
 
 @pytest.mark.parametrize("seed", [0, 4, 7])  # 4: a one-step negative margin at 0.05 s
 def test_full_torque_start_up_a_ramp_tips_the_chair_and_the_margin_leads_the_tilt(seed):
-    default = _wheelie(seed)
+    default = _wheelie(seed, real_plant=NO_ANTI_TIP)
     watched = _wheelie(seed, real_plant=WATCH_TILT)
 
-    # The default real plant ends the episode on the sustained negative margin, early.
+    # The real plant ends the episode on the sustained negative margin, early.
     assert default.reason == "tipped" and default.tipped
     t_end = default.t[-1]
     assert t_end < 0.3
@@ -109,3 +117,14 @@ def test_full_torque_start_up_a_ramp_tips_the_chair_and_the_margin_leads_the_til
     assert 0.15 <= t_10 - t_neg <= 0.40  # measured 0.24-0.28 s
     assert t_end == pytest.approx(t_neg + (hold - 1) * DT)  # the 5th negative step
     assert t_end < t_10 - 0.1  # the tip test fires >= 0.1 s before the 10 deg test would
+
+
+@pytest.mark.parametrize("seed", [0, 7])
+def test_the_anti_tip_rollers_catch_the_same_start(seed):
+    caught = _wheelie(seed)
+    rest = POWER_WHEELCHAIR.real.anti_tip.rest_pitch(POWER_WHEELCHAIR.params.wheel_radius)
+    assert caught.reason == "path_lost" and not caught.tipped
+    assert np.all(caught.margin > 0)
+    nose_up = -caught.pitch
+    assert abs(nose_up.max() - rest) < math.radians(0.5)  # on the rollers, no further
+    assert np.abs(caught.roll).max() < math.radians(1.0)

@@ -112,14 +112,32 @@ def test_the_controllers_see_the_estimate_and_info_carries_both_poses():
 
 @pytest.mark.parametrize("env_id", [CHAIR.replace("Residual", ""), "wheelchair_gym/DDMRTrack-v0"])
 def test_backends_agree_on_the_real_plant_within_the_stated_tolerance(env_id):
-    from wheelchair_gym.evaluation.sim_to_sim import (
-        NO_CONTACT_TERMS,
-        REAL_PLANT_IAE_RATIO,
-        compare_backends,
-    )
+    """Every stage on, the casters' friction and scrub included (lumped in the analytic model)."""
+    from wheelchair_gym.evaluation.sim_to_sim import REAL_PLANT_IAE_RATIO, compare_backends
 
-    (row,) = compare_backends(
-        env_id, ("2tsm",), episode_length=8.0, plant="real", real_plant=NO_CONTACT_TERMS
-    )
+    (row,) = compare_backends(env_id, ("2tsm",), plant="real")
     low, high = REAL_PLANT_IAE_RATIO
     assert low < row["iae_ratio_v"] < high and low < row["iae_ratio_w"] < high
+
+
+def test_without_the_lumped_casters_the_backends_would_not_agree():
+    """The same comparison with the casters' resistance taken out of the analytic model only:
+    the yaw IAE on PyBullet is several times the model's, so the lumped term is what closes the
+    gap."""
+    from wheelchair_gym.evaluation.metrics import iae
+    from wheelchair_gym.evaluation.sim_to_sim import record_velocities
+
+    chair = CHAIR.replace("Residual", "")
+    kwargs = dict(plant="real", episode_length=10.0)
+    pyb = record_velocities(chair, "pybullet", "2tsm", **kwargs)
+    lumped = record_velocities(chair, "analytic", "2tsm", **kwargs)
+    bare = record_velocities(
+        chair,
+        "analytic",
+        "2tsm",
+        real_plant={"caster_friction": 0.0, "caster_scrub": 0.0, "caster_damping": 0.0},
+        **kwargs,
+    )
+    w = {k: iae(r["t"], r["error"])[1] for k, r in (("p", pyb), ("l", lumped), ("b", bare))}
+    assert w["p"] > 3 * w["b"]
+    assert abs(np.log(w["p"] / w["l"])) < abs(np.log(w["p"] / w["b"])) / 3

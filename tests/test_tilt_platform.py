@@ -98,3 +98,24 @@ def test_all_four_directions_at_the_fine_step(mass):
     by = {r["direction"]: r["measured_deg"] for r in rows}
     # rearward is the least stable direction, forward (over the casters, 0.38 m ahead) the most
     assert by["rearward"] < by["left"] == by["right"] < by["forward"]
+
+
+@pytest.mark.parametrize("mass", [75.0, 100.0])
+def test_anti_tip_rollers_catch_the_rearward_tip_until_the_cog_passes_them(mass):
+    """With the rollers the chair rocks back onto them (rolling 23 mm on its locked drive wheels)
+    as the casters lift near 21 deg, and tips only when its CoG passes the rollers' contact line:
+    near 38 deg, within 1 deg of the rocked geometry's closed form."""
+    anti_tip = POWER_WHEELCHAIR.real.anti_tip
+    (with_rollers,) = tip_angles(
+        POWER_WHEELCHAIR, mass, ("rearward",), step_deg=STEP, anti_tip=anti_tip
+    )
+    nominal = nominal_tip_angle(
+        POWER_WHEELCHAIR, POWER_WHEELCHAIR.payload_range.payload(mass), "rearward", anti_tip
+    )
+    assert with_rollers["nominal_deg"] == pytest.approx(nominal)
+    assert abs(with_rollers["measured_deg"] - with_rollers["predicted_deg"]) <= TOLERANCE
+    assert abs(with_rollers["measured_deg"] - nominal) <= TOLERANCE
+    assert with_rollers["measured_deg"] > 35.0  # against ~21 deg without
+    rest = math.degrees(anti_tip.rest_pitch(POWER_WHEELCHAIR.params.wheel_radius))
+    assert with_rollers["tilt_deg"] == pytest.approx(rest, abs=0.5)  # it rested on the rollers
+    assert with_rollers["slid_m"] < 0.03

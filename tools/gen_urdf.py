@@ -314,7 +314,7 @@ def lab():
     m_motor = 0.25
     m_batt, batt_dims = 0.70, (0.14, 0.08, 0.04)
     m_fork, fork_dims = 0.03, (0.02, 0.03, 0.025)
-    m_cw, r_c, w_c, trail = 0.02, 0.02, 0.015, 0.02
+    m_cw, r_c, w_c, trail = 0.02, 0.02, 0.015, rp.caster_trail
     swivel = (rp.caster_x + trail, 0.0, 0.045 - R)
     m_body = rp.chassis_mass - 2 * m_motor - m_batt - m_fork - m_cw
     # battery position solving the chassis CoG (x, z)
@@ -472,7 +472,7 @@ def chair():
     m_foot, foot_dims = 2.0, (0.20, 0.40, 0.03)
     foot_c = (0.78, 0.0, 0.115 - R)
     m_fork, fork_dims = 0.8, (0.07, 0.06, 0.16)
-    m_cw, r_c, w_c, trail = 1.2, 0.10, 0.05, 0.05
+    m_cw, r_c, w_c, trail = 1.2, 0.10, 0.05, rp.caster_trail
     swivel_h = 0.25
     frame_dims = (0.82, 0.46, 0.06)
     frame_c = (0.29, 0.0, 0.14 - R)

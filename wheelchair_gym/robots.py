@@ -12,11 +12,14 @@ Every number that is an assumption says so next to it; the sources are tabled in
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+
+import numpy as np
 
 from wheelchair_gym.dynamics.actuators import MotorParams
 from wheelchair_gym.dynamics.drive import DriveParams
-from wheelchair_gym.dynamics.params import Payload, PayloadRange, RobotParams
+from wheelchair_gym.dynamics.params import AntiTip, Payload, PayloadRange, RobotParams
 from wheelchair_gym.dynamics.uncertainty import Envelope
 
 
@@ -42,7 +45,15 @@ class RealPlant:
     :param tyre_stiffness: N/m, vertical stiffness of the drive tyres' contact (PyBullet).
     :param tyre_damping: N s/m, its damping (PyBullet).
     :param tip_hold: s, how long the stability margin must stay negative to count as a tip.
-    :param tip_angle: rad, roll or pitch beyond which the body has tipped.
+    :param tip_angle: rad, roll or pitch beyond which the body has tipped (nose up: beyond the
+        anti-tip rollers' rest pitch plus this).
+    :param anti_tip: rear anti-tip rollers (PyBullet; in the analytic model they close the
+        support polygon), or None.
+    :param spread: per-episode ranges ``(low, high)`` of parameters, drawn uniformly by
+        :meth:`sample`: ``"drive.<field>"`` for a drive parameter (battery_resistance,
+        current_lag, backlash, coulomb_friction, viscous_friction), else a field of this class
+        (caster_friction, caster_damping, caster_scrub, tyre_stiffness, tyre_damping). The
+        field's own value is the nominal one, used where nothing is drawn.
     """
 
     drive: DriveParams
@@ -62,6 +73,31 @@ class RealPlant:
     tyre_damping: float
     tip_hold: float = 0.05
     tip_angle: float = math.radians(10.0)
+    anti_tip: AntiTip | None = None
+    spread: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+
+    def sample(self, rng: np.random.Generator) -> RealPlant:
+        """This plant with every ``spread`` parameter drawn from its range (in ``spread``'s
+        order, one uniform draw each) and no spread left."""
+        drive, own = {}, {}
+        for key, (low, high) in self.spread.items():
+            value = float(rng.uniform(low, high))
+            if key.startswith("drive."):
+                drive[key[len("drive.") :]] = value
+            else:
+                own[key] = value
+        return replace(self, drive=replace(self.drive, **drive), spread={}, **own)
+
+
+SPREAD_DRIVE = ("battery_resistance", "current_lag", "backlash", "coulomb_friction",
+                "viscous_friction")  # fmt: skip
+"""Drive parameters a robot's drive may draw per episode (the motor and rotor are shared)."""
+CONTACT_FIELDS = ("caster_friction", "caster_damping", "caster_scrub", "tyre_stiffness",
+                  "tyre_damping")  # fmt: skip
+"""The real plant's contact parameters (PyBullet's :meth:`PybulletWorld.reset` takes them);
+each may be drawn per episode."""
+SPREAD_KEYS = tuple(f"drive.{k}" for k in SPREAD_DRIVE) + CONTACT_FIELDS
+"""Every key :attr:`RealPlant.spread` accepts."""
 
 
 @dataclass(frozen=True)
@@ -147,6 +183,7 @@ LAB_DDMR = RobotSpec(
         caster_x=0.13,  # one caster 10 cm ahead of the body centre
         caster_half_track=0.0,
         torque_limit=1.5,  # assumption: 12 V gearmotor, ~3 N m stall, half of it continuous
+        caster_trail=0.02,  # assumption: 2.5 cm caster
     ),
     # Thesis 4.5.2: a 3.5 kg load at the centre or 5 cm to the left; nominal model empty.
     payload_range=PayloadRange(mass=(0.0, 3.5), max_offset=0.05, nominal=Payload(), height=0.25),
@@ -181,6 +218,15 @@ LAB_DDMR = RobotSpec(
         caster_scrub=0.003,  # estimate: 3 mm patch of a 2.5 cm caster
         tyre_stiffness=0.0,  # rigid: hard rubber 12 cm wheels
         tyre_damping=0.0,
+        # estimates, about the nominal values above
+        spread={
+            "drive.battery_resistance": (0.05, 0.15),
+            "drive.current_lag": (0.002, 0.005),
+            "drive.backlash": (math.radians(0.5), math.radians(1.5)),
+            "drive.coulomb_friction": (0.01, 0.03),
+            "caster_friction": (0.005, 0.02),
+            "caster_scrub": (0.002, 0.004),
+        },
     ),
 )
 
@@ -203,6 +249,7 @@ POWER_WHEELCHAIR = RobotSpec(
         caster_x=0.58,  # estimate: casters ~0.58 m from the drive axle (docs/robots.md §3)
         caster_half_track=0.24,  # assumption
         torque_limit=40.0,  # estimate: 25-40 N m continuous per wheel (docs/robots.md §3)
+        caster_trail=0.05,  # assumption: 8" caster
     ),
     # Thesis 2.2.4: user 50-100 kg, CoG up to 15 cm off; the nominal model assumes 75 kg centred.
     payload_range=PayloadRange(
@@ -244,6 +291,21 @@ POWER_WHEELCHAIR = RobotSpec(
         caster_scrub=0.0125,  # estimate: patch radius 1-1.5 cm
         tyre_stiffness=1.5e5,  # estimate: pneumatic drive tyre 1-2e5 N/m
         tyre_damping=1.5e3,  # estimate: damping ratio ~0.3 on the chair's mass
+        # estimates: rollers 30 cm behind the axle, 4 cm clear of the floor (the chair rocks
+        # back 7.6 deg onto them), 30 cm apart, 7 cm diameter
+        anti_tip=AntiTip(distance=0.30, half_track=0.15, clearance=0.04, radius=0.035),
+        # the ranges the estimates above come from
+        spread={
+            "drive.battery_resistance": (0.02, 0.06),
+            "drive.current_lag": (0.005, 0.01),
+            "drive.backlash": (math.radians(0.5), math.radians(2.0)),
+            "drive.coulomb_friction": (0.5, 1.5),
+            "drive.viscous_friction": (0.1, 0.3),
+            "caster_friction": (0.3, 1.5),
+            "caster_damping": (0.02, 0.1),
+            "caster_scrub": (0.01, 0.015),
+            "tyre_stiffness": (1.0e5, 2.0e5),
+        },
     ),
 )
 

@@ -58,6 +58,7 @@ battery; robots are independent. Everything is deterministic.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -243,8 +244,9 @@ class MotorDrive:
     speed ``w_g``, the engaged flank; per robot, the battery voltage. ``reset(rows, rng)``
     starts the robots ``rows`` at rest: zero current, battery at its nominal voltage, the gear
     **centred in the play** (an unknown position's mean, so the first torque of an episode
-    waits for half the play) and its speed taken from the first ``wheel_speed`` it sees. ``rng``
-    is unused (no per-episode draw); the drive is deterministic.
+    waits for half the play) and its speed taken from the first ``wheel_speed`` it sees; it may
+    give them their own parameters for the episode (drawn by the caller). ``rng`` is unused;
+    the drive is deterministic.
     """
 
     def __init__(self, params: DriveParams, n: int) -> None:
@@ -261,16 +263,14 @@ class MotorDrive:
         self._r = m.resistance
         self._inv_r = 1.0 / m.resistance
         self._ken = m.ke * m.gear_ratio
-        self._rb = params.battery_resistance
-        self._sag = self._rb / m.resistance
-        self._4rb = 4.0 * self._rb
-        self._fc = params.coulomb_friction
-        self._bv = params.viscous_friction
-        self._friction = self._fc > 0 or self._bv > 0
-        self._h = 0.5 * params.backlash
         self._jm = params.rotor_inertia
         self._inv_jm = 1.0 / self._jm if self._jm > 0 else 0.0
-        self._dt = math.nan
+        self._rb = np.empty(self.n)
+        self._lag = np.empty((self.n, 1))
+        self._fc = np.empty((self.n, 1))
+        self._bv = np.empty((self.n, 1))
+        self._h = np.empty((self.n, 1))
+        self._set_params(np.arange(self.n), [params] * self.n)
         self._i = np.zeros(self._shape)
         self._vb = np.full(self.n, self._v)
         self._vb2 = np.full(self._shape, self._v)
@@ -281,9 +281,37 @@ class MotorDrive:
         self._fresh = np.ones(self.n, dtype=bool)
         self._any_fresh = True
 
-    def reset(self, rows: np.ndarray | slice = slice(None), rng: object = None) -> None:
+    def _set_params(self, rows: np.ndarray, params: Sequence[DriveParams]) -> None:
+        """Per-robot parameters of ``rows`` (the motor and the rotor inertia are shared)."""
+        for i, p in zip(rows, params, strict=True):
+            if p.motor != self.params.motor or p.rotor_inertia != self._jm:
+                raise ValueError(
+                    "a robot's drive may differ from the shared one only in battery_resistance,"
+                    " current_lag, backlash and drivetrain friction, not its motor or rotor"
+                )
+            self._rb[i] = p.battery_resistance
+            self._lag[i] = p.current_lag
+            self._fc[i] = p.coulomb_friction
+            self._bv[i] = p.viscous_friction
+            self._h[i] = 0.5 * p.backlash
+        self._sag = self._rb / self._r
+        self._4rb = 4.0 * self._rb
+        self._sags = bool((self._rb > 0).any())
+        self._friction = bool((self._fc > 0).any() or (self._bv > 0).any())
+        self._backlash_on = bool((self._h > 0).any())
+        self._dt = math.nan  # the lag's decay is recomputed at the next step
+
+    def reset(
+        self,
+        rows: np.ndarray | slice = slice(None),
+        rng: object = None,
+        params: Sequence[DriveParams] | None = None,
+    ) -> None:
         """Start new episodes for the robots ``rows`` (indices, mask or slice; all by default):
-        zero current, nominal battery voltage, gear centred in the play and not engaged."""
+        zero current, nominal battery voltage, gear centred in the play and not engaged. With
+        ``params`` (one per row) those robots get their own drive for the episode."""
+        if params is not None:
+            self._set_params(np.arange(self.n)[rows], params)
         self._i[rows] = 0.0
         self._vb[rows] = self._v
         self._vb2[rows] = self._v
@@ -314,8 +342,9 @@ class MotorDrive:
         dt = positive("dt", dt)
         self._dt = dt
         self._inv_dt = 1.0 / dt
-        lag = self.params.current_lag
-        self._decay = math.exp(-dt / lag) if lag > 0 else 0.0
+        lag = self._lag
+        self._decay = np.exp(-dt / np.where(lag > 0, lag, 1.0)) * (lag > 0)
+        self._lags = bool((lag > 0).any())
         self._jm_dt = self._jm / dt
         self._dt_jm = dt * self._inv_jm
         self._dt2_jm = dt * dt * self._inv_jm
@@ -341,7 +370,7 @@ class MotorDrive:
             self._gear[fresh] = w[fresh]
             fresh[:] = False
             self._any_fresh = False
-        backlash = self._h > 0
+        backlash = self._backlash_on
         if backlash:
             engaged = self._flank != 0
             wg = np.where(engaged, w, self._gear)
@@ -349,8 +378,8 @@ class MotorDrive:
             wg = w
         emf = self._ken * wg
         i_ref = np.minimum(np.maximum(cmd * self._inv_k, -self._imax), self._imax)
-        i = i_ref + (self._i - i_ref) * self._decay if self._decay else i_ref
-        vb = self._battery(i, emf) if self._rb > 0 else self._v
+        i = i_ref + (self._i - i_ref) * self._decay if self._lags else i_ref
+        vb = self._battery(i, emf) if self._sags else self._v
         i = np.minimum(np.maximum(i, (-vb - emf) * self._inv_r), (vb - emf) * self._inv_r)
         self._i = i
         tau = self._k * i
@@ -368,7 +397,7 @@ class MotorDrive:
         power = va * i
         side_emf = np.sign(va) * emf
         limited = need > self._vb2
-        vb = self._sag_root(limited, side_emf, power)
+        vb = self._sag_root(slice(None), limited, side_emf, power)
         vb2 = vb.repeat(2).reshape(-1, 2)
         again = need > vb2
         if not np.array_equal(again, limited):
@@ -378,7 +407,7 @@ class MotorDrive:
                 if not rows.size:
                     break
                 limited[rows] = again[rows]
-                sub = self._sag_root(limited[rows], side_emf[rows], power[rows])
+                sub = self._sag_root(rows, limited[rows], side_emf[rows], power[rows])
                 vb[rows] = sub
                 vb2[rows] = sub[:, None]
                 again[rows] = need[rows] > vb2[rows]
@@ -386,14 +415,15 @@ class MotorDrive:
         self._vb2 = vb2
         return vb2
 
-    def _sag_root(self, limited: np.ndarray, side_emf: np.ndarray, power: np.ndarray):
-        """``V_bat`` (m,) for the given voltage-limited wheels, the larger root of
-        ``A V^2 - B V + R_b P = 0``."""
-        a = 1.0 + self._sag * np.add(limited[:, 0], limited[:, 1], dtype=float)
+    def _sag_root(self, rows, limited: np.ndarray, side_emf: np.ndarray, power: np.ndarray):
+        """``V_bat`` (m,) of the robots ``rows`` for the given voltage-limited wheels, the
+        larger root of ``A V^2 - B V + R_b P = 0``."""
+        sag = self._sag[rows]
+        a = 1.0 + sag * np.add(limited[:, 0], limited[:, 1], dtype=float)
         s = np.where(limited, side_emf, 0.0)
-        b = self._v + self._sag * (s[:, 0] + s[:, 1])
+        b = self._v + sag * (s[:, 0] + s[:, 1])
         p = np.where(limited, 0.0, power)
-        disc = np.maximum(b * b - self._4rb * a * (p[:, 0] + p[:, 1]), 0.0)
+        disc = np.maximum(b * b - self._4rb[rows] * a * (p[:, 0] + p[:, 1]), 0.0)
         return np.maximum((b + np.sqrt(disc)) / (a + a), 0.0)
 
     def _backlash(

@@ -64,6 +64,7 @@ class RobotParams:
     :param caster_x: m, caster contact points ahead of the axle (negative: behind).
     :param caster_half_track: m, lateral half spacing of the casters (0 for a single caster).
     :param torque_limit: N m, continuous wheel torque limit (the controllers saturate here).
+    :param caster_trail: m, each caster's contact behind its swivel axis (0: a point caster).
     """
 
     name: str
@@ -80,6 +81,7 @@ class RobotParams:
     caster_x: float
     caster_half_track: float
     torque_limit: float
+    caster_trail: float = 0.0
 
     def __post_init__(self) -> None:
         positive = (
@@ -163,6 +165,44 @@ class RigidBody:
     wheel_radius: float
     half_track: float
     wheel_spin_inertia: float
+
+
+@dataclass(frozen=True)
+class AntiTip:
+    """A pair of rear anti-tip wheels (docs/robots.md §6): rollers behind the drive axle, clear
+    of the floor at rest, that catch a chair rearing backwards.
+
+    :param distance: m, the rollers' contact behind the drive axle.
+    :param half_track: m, their lateral position, ``+-half_track``.
+    :param clearance: m, their gap above a level floor at rest.
+    :param radius: m, the roller radius.
+    """
+
+    distance: float
+    half_track: float
+    clearance: float
+    radius: float
+
+    def __post_init__(self) -> None:
+        for name in ("distance", "half_track", "clearance", "radius"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"AntiTip.{name} must be a positive length in m, got {value!r}")
+
+    def rest_pitch(self, wheel_radius: float) -> float:
+        """rad, the nose-up pitch at which the rollers touch a level floor: the chair rolls back
+        on its drive wheels' rims (radius ``R``), the body turning by ``a`` about the axle,
+        until a roller's centre, at ``(-distance, clearance + radius - R)`` from the axle, is
+        ``radius`` above the floor: ``distance sin a + (R - clearance - radius) cos a
+        = R - radius``."""
+        a, b = self.distance, wheel_radius - self.clearance - self.radius
+        c = wheel_radius - self.radius
+        return math.asin(c / math.hypot(a, b)) - math.atan2(b, a)
+
+    def floor_points(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """The rollers' floor contacts once they touch, (left, right), in the body frame of
+        :func:`wheelchair_gym.dynamics.stability.support_points` (counter-clockwise order)."""
+        return ((-self.distance, self.half_track, 0.0), (-self.distance, -self.half_track, 0.0))
 
 
 @dataclass(frozen=True)

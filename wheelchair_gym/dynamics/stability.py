@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from wheelchair_gym.dynamics.params import GRAVITY, Payload, RobotParams
+from wheelchair_gym.dynamics.params import GRAVITY, AntiTip, Payload, RobotParams
 
 
 def _as_points(support_points: np.ndarray, batch: int) -> np.ndarray:
@@ -182,13 +182,15 @@ def force_angle_margin(
     return float(margin) if np.ndim(margin) == 0 else margin
 
 
-def support_points(robot: RobotParams) -> np.ndarray:
+def support_points(robot: RobotParams, anti_tip: AntiTip | None = None) -> np.ndarray:
     """Nominal ground contact points of ``robot``, (n, 3), counter-clockwise seen from above.
 
     Body frame with its origin on the floor under the drive-axle midpoint (x forward, y left,
     z up): the drive-wheel contacts ``(0, -+L, 0)`` and the caster contacts
     ``(caster_x, +-caster_half_track, 0)`` (one caster at ``y = 0`` when the half track is 0),
     casters trailing for forward motion. Heights are above the floor, as ``RigidBody.cog_z``.
+    With ``anti_tip`` its rollers' floor contacts close the polygon behind the axle: a planar
+    model's view of a chair that has rocked back onto them (docs/robots.md §6).
     """
     L = robot.half_track
     right, left = [0.0, -L, 0.0], [0.0, L, 0.0]
@@ -198,8 +200,11 @@ def support_points(robot: RobotParams) -> np.ndarray:
         c = robot.caster_half_track
         casters = [[robot.caster_x, -c, 0.0], [robot.caster_x, c, 0.0]]
     if robot.caster_x < 0:  # casters behind the axle: walk the polygon the other way round
+        if anti_tip is not None:
+            raise ValueError("anti-tip wheels behind the axle need casters in front of it")
         return np.array([left, *casters[::-1], right])
-    return np.array([right, *casters, left])
+    rear = [] if anti_tip is None else [list(p) for p in anti_tip.floor_points()]
+    return np.array([right, *casters, left, *rear])
 
 
 def body_margin(

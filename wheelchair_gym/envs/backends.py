@@ -14,6 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
+from wheelchair_gym.dynamics.casters import CasterDrag
 from wheelchair_gym.dynamics.drive import MotorDrive
 from wheelchair_gym.dynamics.model import (
     AnalyticPlant,
@@ -21,8 +22,9 @@ from wheelchair_gym.dynamics.model import (
     SinusoidalDisturbance,
     initial_state,
 )
-from wheelchair_gym.dynamics.params import GRAVITY, Payload, RigidBody, RobotParams
+from wheelchair_gym.dynamics.params import GRAVITY, AntiTip, Payload, RigidBody, RobotParams
 from wheelchair_gym.dynamics.stability import FloorPolygonMargin, support_points
+from wheelchair_gym.robots import RealPlant
 from wheelchair_gym.trajectories import Trajectory
 
 
@@ -33,7 +35,8 @@ class PlantState:
     ``margin`` (n,) and ``tipped`` (n,) bool (the ideal plant's tip test). With a motor drive
     (``plant="real"``) also ``wheel_angles`` (n, 2) rad since the reset, ``wheel_torque``
     (n, 2) the mean torque the drive delivered over the control step, and ``tilt`` (n,) rad,
-    the larger of |roll| and |pitch|."""
+    the largest of |roll|, the nose-down pitch and the nose-up pitch beyond the anti-tip
+    rollers' rest pitch (0 without rollers)."""
 
     pose: np.ndarray
     qd: np.ndarray
@@ -49,8 +52,15 @@ class Backend(Protocol):
     n: int
 
     def reset_rows(
-        self, rows: np.ndarray, payloads: list[Payload], friction: np.ndarray, pose: tuple
-    ) -> None: ...
+        self,
+        rows: np.ndarray,
+        payloads: list[Payload],
+        friction: np.ndarray,
+        pose: tuple,
+        plants: list[RealPlant] | None = None,
+    ) -> None:
+        """Start episodes for ``rows``: each its payload and floor friction, and on the real
+        plant its draw of the plant's parameters (:meth:`RealPlant.sample`)."""
 
     def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None: ...
 
@@ -67,7 +77,9 @@ class AnalyticBackend:
     frame), and each robot's episode time ``t`` (n,) at the step's start, at which the optional
     sinusoidal ``disturbance`` (a generalised force, thesis 4.5.2) is evaluated. With a
     ``drive`` the wheels get what the motor drive delivers, recomputed every RK4 substep from
-    the substep's wheel speeds (docs/equations.md §8).
+    the substep's wheel speeds (docs/equations.md §8); with ``casters`` (the real plant, with a
+    drive) the lumped swivel and scrub resistance of :class:`CasterDrag` acts too, and
+    ``anti_tip`` rollers close the support polygon of the stability margin.
     """
 
     def __init__(
@@ -79,9 +91,13 @@ class AnalyticBackend:
         rolling_resistance: float,
         disturbance: SinusoidalDisturbance | None = None,
         drive: MotorDrive | None = None,
+        casters: bool = False,
+        anti_tip: AntiTip | None = None,
     ) -> None:
         self.robot, self.n = robot, n
         self.disturbance, self.drive = disturbance, drive
+        self.casters = CasterDrag(robot, n) if casters else None
+        self._caster_force = np.zeros((n, 2))
         self.wheel_angles = np.zeros((n, 2))
         self.wheel_torque = np.zeros((n, 2))
         self.h = control_dt / substeps
@@ -89,7 +105,7 @@ class AnalyticBackend:
         self.bodies: list[RigidBody] = [robot.rigid_body()] * n
         self.model = DDMRModel.from_bodies(self.bodies)
         self.cog = np.zeros((n, 3))
-        self._margin = FloorPolygonMargin(support_points(robot))
+        self._margin = FloorPolygonMargin(support_points(robot, anti_tip))
         self._sync_cog(np.arange(n))
         self.plant = AnalyticPlant(self.model, self._push_force, rolling_resistance)
         self.state = initial_state(n, (0.0, 0.0, 0.0))
@@ -104,12 +120,14 @@ class AnalyticBackend:
         self._margin.prepare(self.cog)
 
     def _push_force(self, tau: float) -> np.ndarray:
-        """The generalised disturbance ``tau`` s into the control step."""
+        """The generalised disturbance ``tau`` s into the control step (pushes, the casters'
+        resistance held over the substep, the sinusoidal disturbance)."""
+        force = self._push if self.casters is None else self._push + self._caster_force
         if self.disturbance is None:
-            return self._push
-        return self._push + self.disturbance.batched(self._t + tau)
+            return force
+        return force + self.disturbance.batched(self._t + tau)
 
-    def reset_rows(self, rows, payloads, friction, pose) -> None:
+    def reset_rows(self, rows, payloads, friction, pose, plants=None) -> None:
         rows = np.asarray(rows)
         for i, payload in zip(rows, payloads, strict=True):
             self.bodies[i] = self.robot.rigid_body(payload)
@@ -122,7 +140,18 @@ class AnalyticBackend:
         self.wheel_angles[rows] = 0.0
         self.wheel_torque[rows] = 0.0
         if self.drive is not None:
-            self.drive.reset(rows)
+            self.drive.reset(rows, params=None if plants is None else [p.drive for p in plants])
+        if self.casters is not None:
+            if plants is None:
+                raise ValueError("the lumped casters need each robot's plant draw at reset")
+            self.casters.reset(
+                rows,
+                [self.bodies[i] for i in rows],
+                friction,
+                np.array([p.caster_friction for p in plants]),
+                np.array([p.caster_damping for p in plants]),
+                np.array([p.caster_scrub for p in plants]),
+            )
 
     def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
         self._t = t
@@ -140,6 +169,8 @@ class AnalyticBackend:
         speeds = self.model.wheel_speeds(self.state[:, 3:5])
         for j in range(self.substeps):
             wheel = self.drive.step(torque, speeds, self.h)
+            if self.casters is not None:
+                self._caster_force = self.casters.step(self.state[:, 3], self.state[:, 4], self.h)
             self.state = self.plant.step(self.state, wheel, j * self.h, self.h)
             after = self.model.wheel_speeds(self.state[:, 3:5])
             self.wheel_angles += 0.5 * self.h * (speeds + after)  # trapezoid

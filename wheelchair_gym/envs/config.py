@@ -14,9 +14,9 @@ from dataclasses import dataclass, field, fields, replace
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
 from wheelchair_gym.dynamics.drive import DriveParams
 from wheelchair_gym.dynamics.model import ROLLING_RESISTANCE, SinusoidalDisturbance
-from wheelchair_gym.dynamics.params import Payload, PayloadRange
+from wheelchair_gym.dynamics.params import AntiTip, Payload, PayloadRange
 from wheelchair_gym.envs import ENV_IDS
-from wheelchair_gym.robots import ROBOTS, RealPlant, RobotSpec
+from wheelchair_gym.robots import ROBOTS, SPREAD_KEYS, RealPlant, RobotSpec
 from wheelchair_gym.trajectories import TRAJECTORY_NAMES, Trajectory, make_trajectory
 from wheelchair_gym.validation import choice, integer, number, pair
 
@@ -127,9 +127,27 @@ def _payload_from_dict(values: dict, robot: str) -> Payload:
     )
 
 
+_REAL_LIMITS = {
+    "radius_error": (0.0, 0.2),
+    "track_error": (0.0, 0.2),
+    "fix_sigma": (0.0, 1.0),
+    "fix_heading_sigma": (0.0, 1.0),
+    "tip_hold": (0.0, 1.0),
+    "caster_friction": (0.0, 100.0),
+    "caster_damping": (0.0, 100.0),
+    "caster_scrub": (0.0, 0.1),
+    "tyre_stiffness": (0.0, 1e8),
+    "tyre_damping": (0.0, 1e6),
+    "tip_angle": (0.0, math.pi / 2),
+}
+"""Bounds of the real plant's scalar parameters (a value outside is a unit error)."""
+
+
 def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
     """``base`` with ``overrides`` (a dict of RealPlant fields; ``drive`` a dict of DriveParams
-    fields), each checked (docs/robots.md §6)."""
+    fields; ``anti_tip`` False, True or a dict of AntiTip fields; ``spread`` a dict of ranges,
+    None removing one), each checked (docs/robots.md §6). A parameter given a value is fixed:
+    its per-episode range is dropped unless ``spread`` gives one too."""
     if not isinstance(overrides, dict):
         raise ValueError(f"real_plant must be a dict of RealPlant fields, got {overrides!r}")
     allowed = {f.name for f in fields(RealPlant)}
@@ -137,6 +155,7 @@ def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
     if bad:
         raise ValueError(f"unknown real_plant key(s) {bad}; accepted: {sorted(allowed)}")
     values = dict(overrides)
+    spread = dict(base.spread)
     if "drive" in values:
         drive = values["drive"]
         drive_keys = {f.name for f in fields(DriveParams)} - {"motor"}
@@ -147,6 +166,7 @@ def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
             )
         for key, value in drive.items():
             number(f"real_plant.drive.{key}", value, 0.0, 1e3)
+            spread.pop(f"drive.{key}", None)
         values["drive"] = replace(base.drive, **{k: float(v) for k, v in drive.items()})
     for key in ("latency", "fix_latency"):
         if key in values:
@@ -155,29 +175,75 @@ def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
         values["counts_per_rev"] = integer(
             "real_plant.counts_per_rev", values["counts_per_rev"], 16
         )
-    limits = {
-        "radius_error": (0.0, 0.2),
-        "track_error": (0.0, 0.2),
-        "fix_sigma": (0.0, 1.0),
-        "fix_heading_sigma": (0.0, 1.0),
-        "tip_hold": (0.0, 1.0),
-        "caster_friction": (0.0, 100.0),
-        "caster_damping": (0.0, 100.0),
-        "caster_scrub": (0.0, 0.1),
-        "tyre_stiffness": (0.0, 1e8),
-        "tyre_damping": (0.0, 1e6),
-        "tip_angle": (0.0, math.pi / 2),
-    }
-    for key, (low, high) in limits.items():
+    for key, (low, high) in _REAL_LIMITS.items():
         if key in values:
             values[key] = number(f"real_plant.{key}", values[key], low, high)
+            spread.pop(key, None)
     if "fix_rate" in values:
         values["fix_rate"] = number(
             "real_plant.fix_rate", values["fix_rate"], 0.0, 1e3, open_low=True
         )
     if "localization" in values:
         choice("real_plant.localization", values["localization"], LOCALIZATIONS)
+    if "anti_tip" in values:
+        values["anti_tip"] = _anti_tip(base.anti_tip, values["anti_tip"])
+    if "spread" in values:
+        spread = _spread(spread, values["spread"], values.get("drive", base.drive))
+    values["spread"] = spread
     return replace(base, **values)
+
+
+def _anti_tip(base: AntiTip | None, value: object) -> AntiTip | None:
+    """``real_plant.anti_tip``: False/None removes the rollers, True keeps the robot's, a dict
+    changes some of their fields."""
+    if value is None or value is False:
+        return None
+    if base is None and (value is True or isinstance(value, dict)):
+        raise ValueError(
+            "real_plant.anti_tip: this robot has no anti-tip rollers to keep or change; "
+            "give none, or use the power wheelchair"
+        )
+    if value is True:
+        return base
+    keys = {f.name for f in fields(AntiTip)}
+    if not isinstance(value, dict) or set(value) - keys:
+        raise ValueError(
+            f"real_plant.anti_tip must be true, false or a dict with keys from {sorted(keys)}, "
+            f"got {value!r}"
+        )
+    return replace(
+        base,
+        **{
+            k: number(f"real_plant.anti_tip.{k}", v, 0.0, 1.0, open_low=True)
+            for k, v in value.items()
+        },
+    )
+
+
+def _spread(spread: dict, value: object, drive: DriveParams) -> dict:
+    """``real_plant.spread`` merged into ``spread``: each key a (low, high) range (a number
+    fixes it), None drops the key; ``value`` None drops them all."""
+    if value is None:
+        return {}
+    if not isinstance(value, dict) or set(value) - set(SPREAD_KEYS):
+        raise ValueError(
+            f"real_plant.spread must be a dict with keys from {list(SPREAD_KEYS)}, got {value!r}"
+        )
+    out = dict(spread)
+    for key, rng in value.items():
+        if rng is None:
+            out.pop(key, None)
+            continue
+        name = f"real_plant.spread[{key!r}]"
+        if key.startswith("drive."):
+            low, high = pair(name, rng, 0.0, 1e3)
+            field_name = key[len("drive.") :]
+            for v in (low, high):  # DriveParams checks each end (e.g. the backlash's bound)
+                replace(drive, **{field_name: v})
+        else:
+            low, high = pair(name, rng, *_REAL_LIMITS[key])
+        out[key] = (low, high)
+    return out
 
 
 def registered_kwargs(env_id: str, **overrides) -> dict:

@@ -7,7 +7,7 @@ both compute observations, rewards and episode ends with the same code.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -29,6 +29,7 @@ from wheelchair_gym.envs.stages import (
     Sensors,
     TipDetector,
 )
+from wheelchair_gym.robots import RealPlant
 from wheelchair_gym.sensing import Latency
 
 PREVIEW_TIMES = (0.5, 1.0, 1.5)
@@ -120,7 +121,7 @@ class TrackingCore:
         ]
         self.real = cfg.plant == "real"
         if self.real:
-            real = cfg.real_plant_resolved
+            real = self.real_plant = cfg.real_plant_resolved
             if not cfg.allow_infeasible:
                 check_reference(cfg, self.reference.table, self.dt)
             start = self.reference.trajectory.initial_pose()
@@ -128,6 +129,7 @@ class TrackingCore:
             self.real_sensing = RealSensing(n, spec.params, real, self.dt, start)
             self.tips = TipDetector(n, real.tip_hold, real.tip_angle, self.dt)
             self.stages += [self.latency, self.real_sensing, self.tips]
+            self.plant_draw = {key: np.zeros(n) for key in real.spread}
 
         self.step_count = np.zeros(n, dtype=np.int64)
         self.last_action = np.zeros((n, 2))
@@ -182,12 +184,25 @@ class TrackingCore:
         a = rng.uniform(0, 2 * np.pi)
         return pr.payload(mass, r * np.cos(a), r * np.sin(a))
 
+    def sample_plant(self, rng: np.random.Generator) -> RealPlant:
+        """The real plant of one episode: its spread parameters drawn, or their nominal values
+        when randomize is off (latency and calibration errors are drawn by their stages)."""
+        if not self.cfg.randomize:
+            return replace(self.real_plant, spread={})
+        return self.real_plant.sample(rng)
+
     def reset_rows(self, rows: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Start new episodes for robots ``rows``; returns their observations."""
         rows = np.asarray(rows, dtype=int)
         payloads = [self.sample_payload(rng) for _ in rows]
         friction = rng.uniform(*self.cfg.floor_friction, size=len(rows))
-        self.backend.reset_rows(rows, payloads, friction, self.reference.trajectory.initial_pose())
+        plants = [self.sample_plant(rng) for _ in rows] if self.real else None
+        if plants is not None:
+            for key, values in self.plant_draw.items():
+                values[rows] = [_plant_value(p, key) for p in plants]
+        self.backend.reset_rows(
+            rows, payloads, friction, self.reference.trajectory.initial_pose(), plants
+        )
         mask = np.zeros(self.n, dtype=bool)
         mask[rows] = True
         self.base.reset_where(mask)
@@ -270,6 +285,13 @@ class TrackingCore:
             info["estimated_pose"] = self.estimator.pose.copy()
         return StepResult(obs, reward, terminated, truncated, info)
 
+    def plant_info(self) -> dict[str, np.ndarray]:
+        """The real plant's per-episode draws (``plant_drive_backlash``, ``plant_caster_friction``,
+        ...; empty on the ideal plant or without a spread)."""
+        if not self.real:
+            return {}
+        return {"plant_" + k.replace(".", "_"): v.copy() for k, v in self.plant_draw.items()}
+
     def state_info(self) -> dict[str, np.ndarray]:
         """The true state now (what the metrics are scored against) and the reference."""
         ref, truth = self.ref_now, self.truth
@@ -316,3 +338,10 @@ class TrackingCore:
             parts.append(self.base_torque / self.torque_limit)
         obs = np.concatenate(parts, axis=-1)
         return np.clip(obs, -OBS_LIMIT, OBS_LIMIT).astype(np.float32)
+
+
+def _plant_value(plant: RealPlant, key: str) -> float:
+    """``plant``'s value of a spread key (``"drive.backlash"``, ``"caster_friction"``)."""
+    if key.startswith("drive."):
+        return getattr(plant.drive, key[len("drive.") :])
+    return getattr(plant, key)

@@ -9,10 +9,11 @@ from wheelchair_gym.dynamics.drive import MotorDrive
 from wheelchair_gym.envs.backends import PlantState
 from wheelchair_gym.envs.config import TrackingConfig
 from wheelchair_gym.pybullet_sim.world import PybulletWorld
+from wheelchair_gym.robots import CONTACT_FIELDS
 from wheelchair_gym.trajectories import Trajectory
 
 TIP_ANGLE = np.deg2rad(45.0)
-"""Roll or pitch beyond which the robot counts as tipped over."""
+"""Roll or pitch beyond which the robot counts as tipped over (the ideal plant)."""
 
 
 class PybulletBackend:
@@ -26,16 +27,20 @@ class PybulletBackend:
         self.cfg, self.drive = cfg, drive
         self.substeps = cfg.substeps
         self.wheel_torque = np.zeros((1, 2))
-        real = cfg.real_plant_resolved
-        keys = ("caster_friction", "caster_damping", "caster_scrub", "tyre_stiffness")
-        self.contact = (
-            {k: getattr(real, k) for k in (*keys, "tyre_damping")} if cfg.plant == "real" else {}
+        anti_tip = cfg.real_plant_resolved.anti_tip if cfg.plant == "real" else None
+        # nose-up pitch that is no tip: resting on the anti-tip rollers
+        self.rest_pitch = (
+            0.0 if anti_tip is None else anti_tip.rest_pitch(cfg.robot_spec.params.wheel_radius)
         )
         self.world = PybulletWorld(
             cfg.robot_spec.params, physics_dt=1.0 / cfg.physics_rate, gui=cfg.render_mode == "human"
         )
 
-    def reset_rows(self, rows, payloads, friction, pose) -> None:
+    def reset_rows(self, rows, payloads, friction, pose, plants=None) -> None:
+        real = {}
+        if plants is not None:
+            plant = plants[0]
+            real = {k: getattr(plant, k) for k in (*CONTACT_FIELDS, "anti_tip")}
         self.world.reset(
             payloads[0],
             floor_friction=float(friction[0]),
@@ -43,10 +48,10 @@ class PybulletBackend:
             cross_slope=self.cfg.cross_slope,
             pose=pose,
             rolling_resistance=self.cfg.rolling_resistance,
-            **self.contact,
+            **real,
         )
         if self.drive is not None:
-            self.drive.reset(rows)
+            self.drive.reset(rows, params=None if plants is None else [plants[0].drive])
             self.wheel_torque[:] = 0.0
 
     def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
@@ -83,7 +88,7 @@ class PybulletBackend:
                 {
                     "wheel_angles": np.asarray(s.wheel_angles, dtype=float)[None],
                     "wheel_torque": self.wheel_torque.copy(),
-                    "tilt": np.array([max(abs(s.roll), abs(s.pitch))]),
+                    "tilt": np.array([max(abs(s.roll), s.pitch, -s.pitch - self.rest_pitch)]),
                 }
                 if self.drive is not None
                 else {}

@@ -17,7 +17,8 @@ from wheelchair_gym.envs.core import OBS_LIMIT, TrackingCore
 
 def make_backend(cfg: TrackingConfig, n: int = 1) -> Backend:
     """The backend ``cfg.backend`` for ``n`` robots (PyBullet: n = 1 only)."""
-    drive = MotorDrive(cfg.real_plant_resolved.drive, n) if cfg.plant == "real" else None
+    real = cfg.plant == "real"
+    drive = MotorDrive(cfg.real_plant_resolved.drive, n) if real else None
     if cfg.backend == "analytic":
         return AnalyticBackend(
             cfg.robot_spec.params,
@@ -27,6 +28,8 @@ def make_backend(cfg: TrackingConfig, n: int = 1) -> Backend:
             cfg.rolling_resistance,
             cfg.disturbance,
             drive,
+            casters=real,
+            anti_tip=cfg.real_plant_resolved.anti_tip if real else None,
         )
     from wheelchair_gym.envs.pybullet_backend import PybulletBackend
 
@@ -157,7 +160,8 @@ class TrackingEnv(gym.Env):
         m, ox, oy = self.core.payload[0]
         payload = {"payload_mass": m, "payload_offset_x": ox, "payload_offset_y": oy}
         state = {k: _first(v) for k, v in self.core.state_info().items()}
-        return obs, {**self.core.task_info(), **payload, **state}
+        plant = {k: _first(v) for k, v in self.core.plant_info().items()}
+        return obs, {**self.core.task_info(), **payload, **plant, **state}
 
     def step(self, action):
         if self._needs_reset:

@@ -4,7 +4,9 @@ Each built-in controller drives the registered env as its base controller (``res
 zero action), with randomisation off (nominal payload, mid friction), on both backends. The gap
 between the two velocity responses comes from what the analytic model leaves out: tyre contact
 (the wheels can creep and the contact patch moves), the casters' swivel and rolling inertia,
-rolling resistance from the actual normal forces, and PyBullet's constraint solver.
+rolling resistance from the actual normal forces, and PyBullet's constraint solver; on the real
+plant also the casters' swivel friction and scrub, which the analytic model carries as a lumped
+equivalent.
 """
 
 from __future__ import annotations
@@ -19,19 +21,13 @@ from wheelchair_gym.evaluation.rollout import rollout, zero_action
 AGREEMENT_TOLERANCE = {"v": 0.01, "w": 0.02}
 """Stated tolerance: over a whole episode, the two backends' velocities under the 2TSM differ by
 at most 1 % of the peak reference speed in v and 2 % of the peak reference yaw rate in w."""
-REAL_PLANT_IAE_RATIO = (0.8, 1.25)
-"""Stated tolerance on ``plant="real"`` with the PyBullet-only caster and tyre terms off (the
-analytic model has no lumped equivalent yet): each channel's IAE of the 2TSM on PyBullet is
-within this factor of the analytic backend's. Instantaneous gaps are not bounded: encoder
-quantisation makes them large while the integrals agree. With the casters on, the yaw IAE on
-PyBullet is about 12 times the analytic one."""
-NO_CONTACT_TERMS = {
-    "caster_friction": 0.0,
-    "caster_damping": 0.0,
-    "caster_scrub": 0.0,
-    "tyre_stiffness": 0.0,
-    "tyre_damping": 0.0,
-}
+REAL_PLANT_IAE_RATIO = (0.75, 1.35)
+"""Stated tolerance on ``plant="real"`` (every stage on, the casters lumped into the analytic
+model, docs/equations.md §12): over a whole episode, each channel's IAE of the 2TSM on PyBullet
+is within this factor of the analytic backend's (measured 0.92-1.26 on both robots over the
+nominal plant and a seed's draw). Instantaneous gaps are not bounded: encoder quantisation and
+the casters' stick-slip make them large while the integrals agree. PID on the chair is the known
+exception (PyBullet's yaw IAE 1.5-3.6 times the model's, with or without the caster terms)."""
 
 
 def record_velocities(env_id: str, backend: str, controller: str, **kwargs) -> dict:

@@ -60,8 +60,8 @@ from collections.abc import Sequence
 import numpy as np
 import pybullet as p
 
-from wheelchair_gym.dynamics.params import GRAVITY, Payload
-from wheelchair_gym.dynamics.stability import body_margin, force_angle_margin
+from wheelchair_gym.dynamics.params import GRAVITY, AntiTip, Payload
+from wheelchair_gym.dynamics.stability import force_angle_margin, support_points
 from wheelchair_gym.pybullet_sim.world import PybulletWorld, gravity_vector
 from wheelchair_gym.robots import POWER_WHEELCHAIR, RobotSpec
 
@@ -112,13 +112,26 @@ def predicted_tip_angle(cog: np.ndarray, support: np.ndarray, direction: str) ->
     return math.degrees(rad)
 
 
-def nominal_tip_angle(robot_spec: RobotSpec, payload: Payload, direction: str) -> float:
-    """:func:`predicted_tip_angle` of the model's rigid body on its nominal support polygon."""
+def nominal_tip_angle(
+    robot_spec: RobotSpec, payload: Payload, direction: str, anti_tip: AntiTip | None = None
+) -> float:
+    """:func:`predicted_tip_angle` of the model's rigid body on its nominal support polygon.
+    Rearward with ``anti_tip``: the chair rocked back onto the rollers (rolling on its locked
+    drive wheels by :meth:`AntiTip.rest_pitch`), tipping about the rollers' contact line,
+    ``atan((x - x_r) / z)``, ``(x, z)`` the rocked CoG and ``x_r`` the rollers' contact, both
+    from the drive wheels' contact."""
     params = robot_spec.params
-    rad = _bisect_tip(
-        lambda a: body_margin(params, payload, gravity=_platform_gravity(direction, a))
-    )
-    return math.degrees(rad)
+    body = params.rigid_body(payload)
+    cog = np.array([body.cog_x, body.cog_y, body.cog_z])
+    if anti_tip is None or direction != "rearward":
+        return predicted_tip_angle(cog, support_points(params), direction)
+    R = params.wheel_radius
+    a = anti_tip.rest_pitch(R)
+    c, s = math.cos(a), math.sin(a)
+    x = cog[0] * c - (cog[2] - R) * s
+    z = R + cog[0] * s + (cog[2] - R) * c
+    x_r = -anti_tip.distance * c - (anti_tip.clearance + anti_tip.radius - R) * s
+    return math.degrees(math.atan2(x - x_r, z))
 
 
 class _Platform:
@@ -131,11 +144,13 @@ class _Platform:
         floor_friction: float,
         brake_torque: float,
         lock_casters: bool,
+        anti_tip: AntiTip | None,
     ) -> None:
         self.world = PybulletWorld(robot_spec.params, physics_dt=physics_dt)
         self.floor_friction = floor_friction
         self.brake_torque = brake_torque
         self.lock_casters = lock_casters
+        self.anti_tip = anti_tip
 
     def close(self) -> None:
         self.world.close()
@@ -143,7 +158,12 @@ class _Platform:
     def reset(self, payload: Payload) -> None:
         w = self.world
         # no rolling resistance: the wheels are braked
-        w.reset(payload, floor_friction=self.floor_friction, rolling_resistance=0.0)
+        w.reset(
+            payload,
+            floor_friction=self.floor_friction,
+            rolling_resistance=0.0,
+            anti_tip=self.anti_tip,
+        )
         c, rid = w.client, w.robot_id
         joints = {}
         for j in range(c.getNumJoints(rid)):
@@ -155,6 +175,9 @@ class _Platform:
         self.caster_right = [j for name, j in axles.items() if "right" in name]
         self.caster_left = [j for name, j in axles.items() if "left" in name]
         self.caster_wheels = sorted(axles.values())
+        self.rollers = [j for name, (j, _) in joints.items() if name.startswith("anti_tip_")]
+        for j in self.rollers:  # the platform's stop: the rollers cannot roll down the slope
+            c.changeDynamics(rid, j, lateralFriction=1.0)
         # the wheel link of a joint has the joint's index
         self.side = {
             "right": [self.drive[0], *self.caster_right],
@@ -184,9 +207,10 @@ class _Platform:
         self.weight = w.mass * GRAVITY
 
     def lifting_links(self, direction: str) -> list[int]:
-        """The wheels that unload as the chair tips in ``direction``."""
+        """The wheels that unload as the chair tips in ``direction`` (rearward the casters; with
+        anti-tip rollers the casters and the drive wheels, which lift as it tips over them)."""
         return {
-            "rearward": self.caster_wheels,
+            "rearward": self.caster_wheels + (self.drive if self.rollers else []),
             "forward": self.drive,
             "left": self.side["right"],
             "right": self.side["left"],
@@ -218,6 +242,11 @@ class _Platform:
                         total += cp[9]
         return total / n_avg if n_avg else 0.0
 
+    def load(self, links: Sequence[int]) -> float:
+        """Summed normal force of ``links`` now, N."""
+        w = self.world
+        return sum(cp[9] for cp in w.client.getContactPoints(bodyA=w.robot_id) if cp[3] in links)
+
     def brake_load(self) -> float:
         """Largest torque a brake applies now, N m."""
         w = self.world
@@ -241,6 +270,7 @@ def tip_angles(
     lift_fraction: float = 0.002,
     tip_tilt_deg: float = 5.0,
     confirm_s: float = 3.0,
+    anti_tip: AntiTip | None = None,
 ) -> list[dict]:
     """Tilt-platform tip angles of ``robot_spec`` carrying ``payload``, one dict per direction.
 
@@ -256,8 +286,10 @@ def tip_angles(
     :param settle_s: s the platform is then held before the wheel loads are read.
     :param average_s: s over which the lifting wheels' normal force is averaged.
     :param lift_fraction: lift-off: their normal force below this fraction of the weight.
-    :param tip_tilt_deg: tipped: the body tilts more than this relative to the platform.
+    :param tip_tilt_deg: tipped: the body tilts more than this relative to the platform beyond
+        its tilt at the last stable angle (resting on the anti-tip rollers, ~7.8 deg).
     :param confirm_s: s the platform is held after a lift-off to see whether the chair tips.
+    :param anti_tip: rear anti-tip rollers to fit (e.g. ``robot_spec.real.anti_tip``).
     :returns: per direction ``direction``, ``measured_deg`` (the first platform angle at which
         the chair tipped; nan if it did not up to :data:`MAX_TILT_DEG`), ``predicted_deg`` and
         ``nominal_deg`` (see the module docstring), ``lift_deg`` (first angle with a wheel
@@ -273,7 +305,7 @@ def tip_angles(
         raise ValueError(f"unknown directions {unknown}; choose from {list(DIRECTIONS)}")
     if not (0 < step_deg <= 10):
         raise ValueError(f"step_deg must be in (0, 10], got {step_deg!r}")
-    plat = _Platform(robot_spec, physics_dt, floor_friction, brake_torque, lock_casters)
+    plat = _Platform(robot_spec, physics_dt, floor_friction, brake_torque, lock_casters, anti_tip)
     rows = []
     try:
         for direction in directions:
@@ -287,6 +319,7 @@ def tip_angles(
             pose0, wheels0 = level.pose[:2].copy(), level.wheel_angles.copy()
             slid = wheel_turn = brake = tilt = 0.0
             measured = lift = math.nan
+            on_rollers = None  # the prediction once the chair has rocked onto its rollers
             previous = 0.0
             k = 1
             while (deg := k * step_deg) <= MAX_TILT_DEG + 1e-9:
@@ -305,13 +338,15 @@ def tip_angles(
                     tipped = False
                     for _ in range(steps):
                         plat.world.step()
-                        if plat.body_tilt() > math.radians(tip_tilt_deg):
+                        if plat.body_tilt() > math.radians(tilt + tip_tilt_deg):
                             tipped = True
                             break
                     if tipped:
                         measured = deg
                         break
                 s = plat.world.state()
+                if on_rollers is None and plat.rollers and plat.load(plat.rollers) > 0:
+                    on_rollers = predicted_tip_angle(s.cog, s.support_points, direction)
                 slid = max(slid, float(np.linalg.norm(s.pose[:2] - pose0)))
                 wheel_turn = max(wheel_turn, float(np.abs(s.wheel_angles - wheels0).max()))
                 brake = max(brake, plat.brake_load())
@@ -321,8 +356,8 @@ def tip_angles(
                 {
                     "direction": direction,
                     "measured_deg": measured,
-                    "predicted_deg": predicted,
-                    "nominal_deg": nominal_tip_angle(robot_spec, payload, direction),
+                    "predicted_deg": predicted if on_rollers is None else on_rollers,
+                    "nominal_deg": nominal_tip_angle(robot_spec, payload, direction, anti_tip),
                     "lift_deg": lift,
                     "slid_m": slid,
                     "wheel_turn_deg": math.degrees(wheel_turn),
@@ -337,8 +372,9 @@ def tip_angles(
 
 
 def main(masses: Sequence[float] = (75.0, 100.0), step_deg: float = 0.25) -> list[dict]:
-    """Print the tilt-platform table of the power wheelchair for seated users of ``masses``;
-    return the rows (:func:`tip_angles`' dicts with ``mass`` added)."""
+    """Print the tilt-platform table of the power wheelchair for seated users of ``masses``,
+    without and with its anti-tip rollers; return the rows (:func:`tip_angles`' dicts with
+    ``mass`` and ``anti_tip`` added)."""
     from rich.console import Console
     from rich.table import Table
 
@@ -348,6 +384,7 @@ def main(masses: Sequence[float] = (75.0, 100.0), step_deg: float = 0.25) -> lis
     )
     columns = (
         ("user kg", lambda r: f"{r['mass']:g}"),
+        ("anti-tip", lambda r: "yes" if r["anti_tip"] else "no"),
         ("direction", lambda r: r["direction"]),
         ("measured deg", lambda r: f"{r['measured_deg']:.2f}"),
         ("predicted deg", lambda r: f"{r['predicted_deg']:.2f}"),
@@ -363,12 +400,15 @@ def main(masses: Sequence[float] = (75.0, 100.0), step_deg: float = 0.25) -> lis
         table.add_column(name, justify="left" if name == "direction" else "right")
     out = []
     t0 = time.perf_counter()
+    spec = POWER_WHEELCHAIR
     for mass in masses:
-        for row in tip_angles(POWER_WHEELCHAIR, float(mass), step_deg=step_deg):
-            row["mass"] = float(mass)
-            table.add_row(*(cell(row) for _, cell in columns))
-            out.append(row)
-    console = Console(width=150)
+        for anti_tip in (None, spec.real.anti_tip):
+            for row in tip_angles(spec, float(mass), step_deg=step_deg, anti_tip=anti_tip):
+                row["mass"] = float(mass)
+                row["anti_tip"] = anti_tip is not None
+                table.add_row(*(cell(row) for _, cell in columns))
+                out.append(row)
+    console = Console(width=160)
     console.print(table)
     console.print(f"total run time {time.perf_counter() - t0:.1f} s")
     return out

@@ -19,10 +19,14 @@ import xml.etree.ElementTree as ET
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # keep this module importable on its own (the packaging test copies it)
-    from wheelchair_gym.dynamics.params import Payload, RobotParams
+    from wheelchair_gym.dynamics.params import AntiTip, Payload, RobotParams
 
 PAYLOAD_LINKS = ("payload", "user")
 """Names of the payload link, one per URDF."""
+ANTI_TIP_LINKS = ("anti_tip_left", "anti_tip_right")
+"""Names of the anti-tip rollers :func:`urdf_with_anti_tip` adds, left first."""
+ANTI_TIP_MASS = 0.01
+"""kg per roller: a token mass (PyBullet needs one); the real roller's is part of the frame's."""
 
 _CHECKOUT_ASSETS = pathlib.Path(__file__).resolve().parents[2] / "assets"
 
@@ -148,4 +152,38 @@ def urdf_with_payload(
     if payload.mass == 0:
         for visual in link.findall("visual"):
             link.remove(visual)
+    return ET.tostring(root, encoding="unicode")
+
+
+def urdf_with_anti_tip(urdf: str, robot: RobotParams, anti_tip: AntiTip) -> str:
+    """``urdf`` with a pair of rear anti-tip rollers fixed to its base link.
+
+    Each roller is a frictionless sphere of ``anti_tip.radius`` (a free-rolling wheel that the
+    floor can only push up on) whose lowest point sits ``anti_tip.clearance`` above the floor,
+    ``anti_tip.distance`` behind the drive axle at ``y = +-anti_tip.half_track``; its mass is
+    :data:`ANTI_TIP_MASS`, so the chair's mass and CoG stay those of the model.
+    """
+    root = ET.fromstring(urdf)
+    children = {j.find("child").get("link") for j in root.iter("joint")}
+    base = next(lk.get("name") for lk in root.iter("link") if lk.get("name") not in children)
+    r = anti_tip.radius
+    z = anti_tip.clearance + r - robot.wheel_radius  # base frame: the axle at wheel-centre height
+    i = _fmt(0.4 * ANTI_TIP_MASS * r * r)
+    for name, y in zip(ANTI_TIP_LINKS, (anti_tip.half_track, -anti_tip.half_track), strict=True):
+        link = ET.SubElement(root, "link", name=name)
+        contact = ET.SubElement(link, "contact")
+        ET.SubElement(contact, "lateral_friction", value="0")
+        inertial = ET.SubElement(link, "inertial")
+        ET.SubElement(inertial, "origin", xyz="0 0 0", rpy="0 0 0")
+        ET.SubElement(inertial, "mass", value=_fmt(ANTI_TIP_MASS))
+        ET.SubElement(inertial, "inertia", ixx=i, ixy="0", ixz="0", iyy=i, iyz="0", izz=i)
+        for tag in ("visual", "collision"):
+            element = ET.SubElement(link, tag)
+            geometry = ET.SubElement(element, "geometry")
+            ET.SubElement(geometry, "sphere", radius=_fmt(r))
+        joint = ET.SubElement(root, "joint", name=f"{name}_joint", type="fixed")
+        ET.SubElement(joint, "parent", link=base)
+        ET.SubElement(joint, "child", link=name)
+        xyz = " ".join(_fmt(v) for v in (-anti_tip.distance, y, z))
+        ET.SubElement(joint, "origin", xyz=xyz, rpy="0 0 0")
     return ET.tostring(root, encoding="unicode")

@@ -27,9 +27,14 @@ import pybullet as p
 from pybullet_utils import bullet_client
 
 from wheelchair_gym.dynamics.model import ROLLING_RESISTANCE
-from wheelchair_gym.dynamics.params import GRAVITY, Payload, RobotParams
+from wheelchair_gym.dynamics.params import GRAVITY, AntiTip, Payload, RobotParams
 from wheelchair_gym.dynamics.stability import force_angle_margin
-from wheelchair_gym.pybullet_sim.assets import asset_path, urdf_with_payload
+from wheelchair_gym.pybullet_sim.assets import (
+    ANTI_TIP_LINKS,
+    asset_path,
+    urdf_with_anti_tip,
+    urdf_with_payload,
+)
 
 
 @contextlib.contextmanager
@@ -196,6 +201,7 @@ class PybulletWorld:
         caster_scrub: float = 0.0,
         tyre_stiffness: float = 0.0,
         tyre_damping: float = 0.0,
+        anti_tip: AntiTip | None = None,
     ) -> None:
         """Start a new episode: an empty world, the floor, the robot with ``payload`` at rest.
 
@@ -215,6 +221,9 @@ class PybulletWorld:
             the caster's normal force of the previous step, ``mu`` the floor's friction.
         :param tyre_stiffness: N/m, vertical stiffness of the drive tyres' contact (0: rigid).
         :param tyre_damping: N s/m, its damping (with a stiffness).
+        :param anti_tip: rear anti-tip rollers to fit (:func:`urdf_with_anti_tip`); their
+            lowest points join the support polygon, so the stability margin measures a tip
+            beyond them.
 
         The caster and tyre terms are the real plant's (docs/pybullet.md §2); with their zero
         defaults the swivels are free and the contacts rigid.
@@ -244,6 +253,8 @@ class PybulletWorld:
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         c = self.client
         urdf = urdf_with_payload(self.robot, payload, self._urdf_source)
+        if anti_tip is not None:
+            urdf = urdf_with_anti_tip(urdf, self.robot, anti_tip)
         with open(self._urdf_file, "w") as fh:
             fh.write(urdf)
 
@@ -333,6 +344,15 @@ class PybulletWorld:
         self._support_links = [self._drive[0], *ordered, self._drive[1]]
         self._support_radii = np.array(
             [radii[self._rolling_joints.index(j)] for j in self._support_links]
+        )
+        # anti-tip rollers (spheres; the link of a fixed joint has the joint's index), left first
+        self._anti_tip = [
+            by_name[f"{name}_joint"] for name in ANTI_TIP_LINKS if f"{name}_joint" in by_name
+        ]
+        self._anti_tip_radius = (
+            float(c.getCollisionShapeData(rid, self._anti_tip[0])[0][3][0])
+            if self._anti_tip
+            else 0.0
         )
         self._links = list(range(n))
         self._revolute = revolute
@@ -499,8 +519,13 @@ class PybulletWorld:
 
     def _support_points(self, links) -> np.ndarray:
         """Lowest rim point of each drive wheel and caster wheel, i.e. its contact with the
-        z = 0 floor: centre + r d, d the unit vector in the wheel plane closest to -z."""
-        out = np.empty((len(self._support_links), 3))
+        z = 0 floor: centre + r d, d the unit vector in the wheel plane closest to -z; then the
+        lowest point of each anti-tip roller, centre - r z."""
+        k0 = len(self._support_links)
+        out = np.empty((k0 + len(self._anti_tip), 3))
+        for k, j in enumerate(self._anti_tip, start=k0):
+            px, py, pz = links[j][4]
+            out[k] = (px, py, pz - self._anti_tip_radius)
         for k, (j, r) in enumerate(zip(self._support_links, self._support_radii, strict=True)):
             (px, py, pz), (qx, qy, qz, qw) = links[j][4], links[j][5]
             # the wheel link's y axis (the axle) from its quaternion
