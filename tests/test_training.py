@@ -33,6 +33,7 @@ from wheelchair_gym.training.trainer import make_model
 from wheelchair_gym.training.vec_env import TrackingSB3VecEnv
 
 CONFIGS = Path(__file__).resolve().parent.parent / "training"
+SHIPPED = CONFIGS / "agents"
 WHEELCHAIR = {
     "robot": "power_wheelchair",
     "trajectory": "figure_eight",
@@ -288,6 +289,27 @@ def test_agent_in_other_spaces_fails_clearly(residual_run, tmp_path):
     torque = dataclasses.replace(spec, env_kwargs={"action_mode": "torque"})
     with pytest.raises(ValueError, match="does not fit"):
         check_policy(scenario, torque)
+
+
+def test_agent_needs_its_vecnormalize_statistics(residual_run, tmp_path):
+    _, result, _ = residual_run
+    agent = tmp_path / "agent.zip"
+    shutil.copy(result.agent, agent)
+    shutil.copy(result.agent.with_suffix(".json"), tmp_path / "agent.json")
+    assert json.loads((tmp_path / "agent.json").read_text())["vecnormalize"] is True
+    spec = resolve_policy(str(agent))
+    scenario = Scenario("wc", "wheelchair_gym/WheelchairTrack-v0", {"payload": {"mass": 75.0}})
+    stats = tmp_path / "agent_vecnormalize.pkl"
+    with pytest.raises(ValueError, match=rf"{stats} is missing; copy"):
+        check_policy(scenario, spec)
+    stats.write_bytes(b"not a pickle")
+    with pytest.raises(ValueError, match=rf"{stats}: not the VecNormalize.*UnpicklingError"):
+        check_policy(scenario, spec)
+    shutil.copy(SHIPPED / "ppo_vecnormalize.pkl", stats)  # a torque agent's: 20 observations
+    with pytest.raises(ValueError, match=r"AssertionError.*\(20,\) != \(22,\)"):
+        check_policy(scenario, spec)
+    shutil.copy(result.agent.with_name("agent_vecnormalize.pkl"), stats)
+    check_policy(scenario, spec)
 
 
 def test_residual_run_starts_with_a_step_0_evaluation(residual_run):

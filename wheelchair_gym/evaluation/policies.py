@@ -90,9 +90,35 @@ def _check_spaces(label: str, model_obs, model_act, env_obs, env_act) -> None:
         )
 
 
+def _load_normalizer(path: Path, env):
+    """The VecNormalize statistics ``<model>_vecnormalize.pkl`` beside the model ``path``, frozen,
+    or None. The sidecar's ``vecnormalize`` says whether the model needs them; a model without
+    that key uses the file when it is there (as SB3's zoo does)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    stats = path.with_name(path.stem + "_vecnormalize.pkl")
+    needed = _sb3_metadata(path).get("vecnormalize")
+    if needed is False or (needed is None and not stats.exists()):
+        return None
+    if not stats.is_file():
+        raise ValueError(
+            f"{path} was trained on VecNormalize-scaled observations but {stats} is missing; "
+            f"copy the {stats.name} saved with the model beside it (without it the agent sees "
+            "unscaled observations and scores far worse)"
+        )
+    try:
+        normalizer = VecNormalize.load(str(stats), DummyVecEnv([lambda: env]))
+    except Exception as exc:  # a corrupt pickle or another env's statistics raise many kinds
+        raise ValueError(
+            f"{stats}: not the VecNormalize statistics of {path.name} for this env "
+            f"({type(exc).__name__}: {exc}); copy the file saved with the model beside it"
+        ) from None
+    normalizer.training = False
+    return normalizer
+
+
 def _load_sb3(spec: PolicySpec, env) -> Callable[[np.ndarray], np.ndarray]:
     import stable_baselines3 as sb3
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     path = Path(spec.target)
     algo = _sb3_metadata(path).get("algorithm", "PPO")
@@ -111,11 +137,7 @@ def _load_sb3(spec: PolicySpec, env) -> Callable[[np.ndarray], np.ndarray]:
         env.observation_space,
         env.action_space,
     )
-    stats = path.with_name(path.stem + "_vecnormalize.pkl")
-    normalizer = None
-    if stats.exists():
-        normalizer = VecNormalize.load(str(stats), DummyVecEnv([lambda: env]))
-        normalizer.training = False
+    normalizer = _load_normalizer(path, env)
 
     def act(obs: np.ndarray) -> np.ndarray:
         if normalizer is not None:

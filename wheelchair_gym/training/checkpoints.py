@@ -3,7 +3,7 @@
 An **agent** is what the evaluator loads
 (:func:`wheelchair_gym.evaluation.policies.resolve_policy`): ``X.zip`` (the SB3 model),
 ``X_vecnormalize.pkl`` (the observation statistics) and ``X.json`` (algorithm, robot, env id
-and kwargs, step count).
+and kwargs, step count, and ``vecnormalize: true``: the model needs those statistics).
 
 A **checkpoint** is a folder ``checkpoints/step_<num_timesteps>/`` with ``model.zip``,
 ``vecnormalize.pkl``, ``replay_buffer.pkl`` (off-policy algorithms) and ``state.json``; the
@@ -36,7 +36,7 @@ def save_agent(
     zip_path = stem.with_name(stem.name + ".zip")
     save_atomic(stem.with_name(stem.name + "_vecnormalize.pkl"), lambda p: normalizer.save(p))
     save_atomic(zip_path, lambda p: model.save(p))
-    write_json_atomic(stem.with_name(stem.name + ".json"), metadata)
+    write_json_atomic(stem.with_name(stem.name + ".json"), {**metadata, "vecnormalize": True})
     return zip_path
 
 
