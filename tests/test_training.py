@@ -228,8 +228,78 @@ def test_resume_after_kill(tmp_path):
     assert json.loads((out / "agent.json").read_text())["num_timesteps"] == 2048
     again = train(config, out, timesteps=2048, progress=False)  # finished: nothing to do
     assert again.resumed_from == 2048 and again.num_timesteps == 2048
-    with pytest.raises(ValueError, match="another config"):
-        train(config, out, timesteps=4096, progress=False)
+
+
+class KillSnapshot(Interrupt):
+    """Interrupt that first copies ``eval_history.json`` as it is on disk at the kill (what a
+    SIGKILL, which runs no ``finally``, would leave)."""
+
+    def __init__(self, after: int, out: Path) -> None:
+        super().__init__(after)
+        self.out = out
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps > self.after:
+            history = self.out / "eval_history.json"
+            self.on_disk = json.loads(history.read_text()) if history.exists() else None
+        return super()._on_step()
+
+
+class BarTotal(BaseCallback):
+    """Records the total SB3's progress bar is sized to (``total_timesteps`` of ``learn`` less
+    the steps already done)."""
+
+    def _on_training_start(self) -> None:
+        self.total = self.locals["total_timesteps"] - self.model.num_timesteps
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def _steps(out: Path) -> list[int]:
+    return [h["num_timesteps"] for h in json.loads((out / "eval_history.json").read_text())]
+
+
+def test_killed_run_keeps_its_evaluations_and_trains_further(tmp_path):
+    config = small_config(
+        tmp_path,
+        "residual_ppo",
+        n_envs=8,
+        hyperparameters={"n_steps": 64},
+        checkpoint_freq=1024,
+        eval={"freq": 512},
+    )
+    out = tmp_path / "out"
+    kill = KillSnapshot(1200, out)
+    with pytest.raises(KeyboardInterrupt):
+        train(config, out, timesteps=2048, progress=False, extra_callbacks=[kill])
+    assert [h["num_timesteps"] for h in kill.on_disk] == [0, 512, 1024]
+    (out / "eval_history.json").write_text(json.dumps(kill.on_disk))  # as SIGKILL left it
+    train(config, out, timesteps=2048, progress=False)
+    assert _steps(out) == [0, 512, 1024, 1536, 2048]
+    more = train(config, out, timesteps=3072, progress=False)  # a finished run, trained further
+    assert (more.resumed_from, more.num_timesteps) == (2048, 3072)
+    assert json.loads((out / "agent.json").read_text())["num_timesteps"] == 3072
+    assert _steps(out) == [0, 512, 1024, 1536, 2048, 2560, 3072]
+    with pytest.raises(ValueError, match=r"another seed \(0 there, 5 now\)"):
+        train(config, out, timesteps=3072, seed=5, progress=False)
+    other = small_config(tmp_path, "residual_ppo", n_envs=4, hyperparameters={"n_steps": 64})
+    with pytest.raises(ValueError, match="another n_envs, eval, checkpoint_freq"):
+        train(other, out, timesteps=3072, progress=False)
+
+
+@pytest.mark.parametrize(("name", "asked", "runs"), [("ppo", 1500, 2048), ("sac", 1001, 1004)])
+def test_progress_bar_total_is_what_runs(tmp_path, name, asked, runs):
+    changes = {"n_envs": 8, "hyperparameters": {"n_steps": 128}} if name == "ppo" else {}
+    bar = BarTotal()
+    result = train(
+        small_config(tmp_path, name, **changes),
+        tmp_path / "out",
+        timesteps=asked,
+        progress=False,
+        extra_callbacks=[bar],
+    )
+    assert bar.total == result.num_timesteps == runs and result.requested == asked
 
 
 def test_reloaded_agent_acts_identically(residual_run):

@@ -17,6 +17,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
 from wheelchair_gym.evaluation.runner import record_episode
+from wheelchair_gym.io import write_json_atomic
 from wheelchair_gym.training.checkpoints import save_agent, save_checkpoint
 
 EVAL_METRICS = ("iae_v", "iae_w", "rmse_pos", "tv_torque")
@@ -128,18 +129,30 @@ class EvalCallback(_Periodic):
 
 
 class CheckpointCallback(_Periodic):
-    """Save a resumable checkpoint every ``freq`` env steps and at training end.
+    """Save a resumable checkpoint every ``freq`` env steps and at training end, each after
+    rewriting the run's evaluation history (a run killed after a checkpoint keeps every
+    evaluation up to it; a resumed run drops those after its checkpoint).
 
     :param root: the checkpoints folder.
     :param normalizer: the training env's VecNormalize (saved with the model).
     :param evaluation: the run's EvalCallback, whose best summary goes into the checkpoint.
+    :param history_path: the run's ``eval_history.json``.
+    :param earlier: the evaluations of an earlier, resumed part of this run.
     """
 
     def __init__(
-        self, root: Path, normalizer: VecNormalize, freq: int, evaluation: EvalCallback
+        self,
+        root: Path,
+        normalizer: VecNormalize,
+        freq: int,
+        evaluation: EvalCallback,
+        history_path: Path,
+        earlier: list[dict[str, Any]],
     ) -> None:
         super().__init__(freq)
         self.root, self.normalizer, self.evaluation = Path(root), normalizer, evaluation
+        self.history_path, self.earlier = Path(history_path), earlier
 
     def _act(self) -> None:
+        write_json_atomic(self.history_path, self.earlier + self.evaluation.history)
         save_checkpoint(self.model, self.normalizer, self.root, {"best": self.evaluation.best})

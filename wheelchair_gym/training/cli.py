@@ -14,11 +14,22 @@ def cmd_train(args: argparse.Namespace, console: Console) -> int:
     result = train(
         args.config, args.out, timesteps=args.timesteps, seed=args.seed, progress=not args.quiet
     )
+    if result.resumed_from == result.num_timesteps:
+        console.print(
+            f"nothing to train: {args.out} holds {result.num_timesteps} env steps already "
+            f"(asked {result.requested}); agent: {result.agent}"
+        )
+        return 0
     resumed = (
         f" (resumed from step {result.resumed_from})" if result.resumed_from is not None else ""
     )
+    rounded = (
+        f" ({result.requested} asked, rounded up to whole rollouts)"
+        if result.num_timesteps > result.requested
+        else ""
+    )
     console.print(
-        f"trained {result.num_timesteps} env steps{resumed} in {result.wall_s:.1f} s; "
+        f"trained {result.num_timesteps} env steps{rounded}{resumed} in {result.wall_s:.1f} s; "
         f"agent: {result.agent}"
     )
     return 0

@@ -12,7 +12,11 @@ Output folder layout::
 
 Started again with the same arguments, ``train`` loads the last checkpoint (model, VecNormalize
 statistics, replay buffer) and trains the remaining ``total_timesteps - num_timesteps`` steps
-with ``reset_num_timesteps=False``. A folder holding a run of another config is refused.
+with ``reset_num_timesteps=False``; a larger ``total_timesteps`` trains a finished run further.
+``total_timesteps`` is rounded up to what SB3 runs (whole rollouts), so that the progress bar and
+the result agree. A folder holding a run of another config or seed is refused, naming what
+differs. ``eval_history.json`` is rewritten before every checkpoint, so a killed run keeps the
+evaluations its checkpoint has seen.
 """
 
 from __future__ import annotations
@@ -28,6 +32,8 @@ import stable_baselines3 as sb3
 import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+from stable_baselines3.common.type_aliases import TrainFrequencyUnit
 from stable_baselines3.common.vec_env import VecNormalize
 
 from wheelchair_gym.envs.config import make_config
@@ -46,6 +52,7 @@ class TrainResult:
     :param agent: the final agent's zip.
     :param num_timesteps: env steps trained in total (a whole number of rollouts: at least the
         config's ``total_timesteps``).
+    :param requested: the config's ``total_timesteps`` (after ``--timesteps``).
     :param resumed_from: the checkpoint's step count this call started from, or None.
     :param wall_s: seconds this call spent.
     :param history: the evaluations of this call.
@@ -53,6 +60,7 @@ class TrainResult:
 
     agent: Path
     num_timesteps: int
+    requested: int
     resumed_from: int | None
     wall_s: float
     history: list[dict[str, Any]]
@@ -88,15 +96,38 @@ def _run_record(cfg: TrainConfig, seed: int) -> dict[str, Any]:
 
 
 def _check_out_dir(out: Path, record: dict[str, Any]) -> None:
+    """Refuse ``out`` when it holds a run of another config or seed; another
+    ``total_timesteps`` is the same run, trained further (``seeds`` only names the default
+    seed: the seed used is compared)."""
     path = out / "run.json"
     if not path.exists():
         return
     old = json.loads(path.read_text())
-    if old != record:
+    old_cfg, new_cfg = old.get("config", {}), record["config"]
+    differ = [
+        k
+        for k in dict.fromkeys([*new_cfg, *old_cfg])
+        if k not in ("total_timesteps", "seeds") and old_cfg.get(k) != new_cfg.get(k)
+    ]
+    if old.get("seed") != record["seed"]:
+        differ.append(f"seed ({old.get('seed')} there, {record['seed']} now)")
+    if differ:
         raise ValueError(
-            f"out dir {out} holds a run of another config or seed ({path}); give a new --out "
-            "or delete that folder"
+            f"out dir {out} holds a run with another {', '.join(differ)} ({path}); give a new "
+            "--out or delete that folder"
         )
+
+
+def whole_rollouts(model, total: int) -> int:
+    """``total`` env steps rounded up to what ``model.learn`` runs: whole rollouts of
+    ``n_steps x n_envs`` (on-policy), whole collections of ``train_freq`` vector steps
+    (off-policy; one vector step when ``train_freq`` counts episodes)."""
+    if isinstance(model, OnPolicyAlgorithm):
+        chunk = model.n_steps * model.n_envs
+    else:
+        freq = model.train_freq
+        chunk = model.n_envs * (freq.frequency if freq.unit == TrainFrequencyUnit.STEP else 1)
+    return -(-total // chunk) * chunk
 
 
 def make_model(cfg: TrainConfig, seed: int, out: Path):
@@ -169,17 +200,17 @@ def train(
         metadata,
         best=state["best"] if state else None,
     )
-    checkpoint = CheckpointCallback(
-        out / "checkpoints", normalizer, cfg.checkpoint_freq, evaluation
-    )
     resumed_from = model.num_timesteps if state else None
-    remaining = cfg.total_timesteps - model.num_timesteps
+    remaining = whole_rollouts(model, cfg.total_timesteps) - model.num_timesteps
     history_path = out / "eval_history.json"
     earlier = []
     if state and history_path.exists():
         earlier = [
             h for h in json.loads(history_path.read_text()) if h["num_timesteps"] <= resumed_from
         ]
+    checkpoint = CheckpointCallback(
+        out / "checkpoints", normalizer, cfg.checkpoint_freq, evaluation, history_path, earlier
+    )
     try:
         if remaining > 0:
             model.learn(
@@ -197,5 +228,10 @@ def train(
         eval_env.close()
         normalizer.close()
     return TrainResult(
-        agent, model.num_timesteps, resumed_from, time.perf_counter() - start, evaluation.history
+        agent,
+        model.num_timesteps,
+        cfg.total_timesteps,
+        resumed_from,
+        time.perf_counter() - start,
+        evaluation.history,
     )
