@@ -32,8 +32,8 @@ from wheelchair_gym.training.curves import plot_all, read_scalars
 from wheelchair_gym.training.trainer import make_model
 from wheelchair_gym.training.vec_env import TrackingSB3VecEnv
 
-CONFIGS = Path(__file__).resolve().parent.parent / "training"
-SHIPPED = CONFIGS / "agents"
+CONFIGS = Path(__file__).resolve().parent.parent / "wheelchair_gym" / "configs"
+SHIPPED = CONFIGS.parent / "agents"
 WHEELCHAIR = {
     "robot": "power_wheelchair",
     "trajectory": "figure_eight",

@@ -11,7 +11,7 @@ for seed in ${SEEDS:-0 1 2}; do
     [ -f "$out/agent.zip" ] && continue
     start=$(date +%s.%N)
     nice -n 10 .venv/bin/wheelchair-gym train \
-      --config "training/$name.yaml" --seed "$seed" --out "$out" --quiet > "$out.log" 2>&1
+      --config "$name" --seed "$seed" --out "$out" --quiet > "$out.log" 2>&1
     rc=$?
     end=$(date +%s.%N)
     echo "$name seed=$seed rc=$rc wall_s=$(echo "$end - $start" | bc)" >> runs/training/times.txt

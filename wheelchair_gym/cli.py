@@ -20,6 +20,7 @@ import fnmatch
 import json
 import math
 import sys
+from importlib import resources
 from pathlib import Path
 
 from rich.console import Console
@@ -184,10 +185,9 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
-def _agents_dir() -> Path | None:
-    """``training/agents`` of the checkout this package runs from, when there is one."""
-    path = Path(__file__).resolve().parents[1] / "training" / "agents"
-    return path if path.is_dir() else None
+def _agents_dir() -> Path:
+    """The agents shipped in the package (``wheelchair_gym/agents``)."""
+    return Path(str(resources.files("wheelchair_gym") / "agents"))
 
 
 def _run_evaluation(args, console: Console, policies) -> int:
@@ -226,10 +226,16 @@ def cmd_compare(args: argparse.Namespace, console: Console) -> int:
 
     policies = [resolve_policy(c) for c in CONTROLLER_NAMES]
     agents = Path(args.agents) if args.agents else _agents_dir()
-    if args.agents and not agents.is_dir():
+    if not agents.is_dir():
         raise ValueError(f"--agents {agents} is not a folder of model .zip files")
-    if agents is not None:
-        policies += [resolve_policy(str(z)) for z in sorted(agents.glob("*.zip"))]
+    zips = sorted(agents.glob("*.zip"))
+    if not zips:
+        console.print(
+            f"[yellow]warning:[/yellow] no agents (*.zip) in {agents}; scoring the built-in "
+            "controllers only",
+            soft_wrap=True,
+        )
+    policies += [resolve_policy(str(z)) for z in zips]
     return _run_evaluation(args, console, policies)
 
 
@@ -348,7 +354,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--suite", default="quick", help=suite_help)
     cmp_.add_argument("--out", default="reports/quick", help="output folder (run again to resume)")
     cmp_.add_argument("--workers", type=_workers_arg, default=1, help="processes (default 1)")
-    cmp_.add_argument("--agents", help="folder of SB3 .zip agents (default: training/agents)")
+    cmp_.add_argument("--agents", help="folder of SB3 .zip agents (default: the shipped ones)")
     cmp_.add_argument("--metrics", type=_list_arg, help="table columns, comma-separated")
     cmp_.set_defaults(func=cmd_compare)
 

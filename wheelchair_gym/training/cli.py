@@ -41,7 +41,11 @@ def register_cli(subparsers: argparse._SubParsersAction) -> None:
         "train",
         help="train an RL agent from a YAML config (resumes a run found in --out)",
     )
-    parser.add_argument("--config", required=True, help="training config, e.g. training/ppo.yaml")
+    parser.add_argument(
+        "--config",
+        required=True,
+        help="a shipped config (ppo, residual_ppo, residual_ppo_velocity, sac) or a YAML file",
+    )
     parser.add_argument("--out", required=True, help="output folder (checkpoints, tensorboard)")
     parser.add_argument("--timesteps", type=int, help="replace the config's total_timesteps")
     parser.add_argument("--seed", type=int, help="replace the config's first seed")

@@ -1,4 +1,5 @@
-"""Training configs: one YAML file per agent (rl-baselines3-zoo style), validated strictly.
+"""Training configs: one YAML file per agent, validated strictly. The shipped ones
+(``wheelchair_gym/configs/<name>.yaml``, installed with the package) load by name.
 
 A config file::
 
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import inspect
 from dataclasses import dataclass, field, replace
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -239,13 +241,27 @@ def _parse(data: object, source: str) -> TrainConfig:
     )
 
 
-def load_config(path: str | Path) -> TrainConfig:
-    """Read and validate a training config file."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"config file {path} does not exist")
+def config_names() -> list[str]:
+    """The configs shipped in the package (``wheelchair_gym/configs/<name>.yaml``)."""
+    root = resources.files("wheelchair_gym") / "configs"
+    return sorted(p.name[: -len(".yaml")] for p in root.iterdir() if p.name.endswith(".yaml"))
+
+
+def load_config(name_or_path: str | Path) -> TrainConfig:
+    """Read and validate a training config: a file by path, or a shipped config by name
+    (``residual_ppo``; its ``source`` is then the name)."""
+    source = str(name_or_path)
+    if Path(source).is_file():
+        file = Path(source)
+    elif source in config_names():
+        file = resources.files("wheelchair_gym") / "configs" / f"{source}.yaml"
+    else:
+        raise ValueError(
+            f"config file {source} does not exist; give the path of a YAML config or a shipped "
+            f"config name {config_names()}"
+        )
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(file.read_text(encoding="utf-8"))
     except yaml.YAMLError as exc:
-        raise ValueError(f"{path}: not valid YAML ({exc})") from None
-    return parse_config(data, str(path))
+        raise ValueError(f"{source}: not valid YAML ({exc})") from None
+    return parse_config(data, source)

@@ -1,0 +1,99 @@
+"""The installed package works outside the checkout: the wheel carries the shipped training
+configs and agents, ``train --config NAME`` finds a config by name, and ``compare`` finds the
+agents (and says so when a folder has none)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from wheelchair_gym.cli import main
+from wheelchair_gym.training import load_config
+from wheelchair_gym.training.config import config_names
+
+REPO = Path(__file__).resolve().parents[1]
+AGENTS = ("ppo", "residual_ppo", "residual_ppo_velocity", "sac")
+
+
+@pytest.fixture(scope="module")
+def unpacked_wheel(tmp_path_factory) -> Path:
+    """The wheel built from this checkout, unpacked as pip would install it."""
+    tmp = tmp_path_factory.mktemp("wheel")
+    subprocess.run(
+        [sys.executable, "-m", "hatchling", "build", "-t", "wheel", "-d", str(tmp / "dist")],
+        cwd=REPO,
+        check=True,
+        capture_output=True,
+    )
+    (wheel,) = (tmp / "dist").glob("*.whl")
+    with zipfile.ZipFile(wheel) as zf:
+        zf.extractall(tmp / "site")
+    return tmp / "site"
+
+
+def test_wheel_ships_configs_and_agents(unpacked_wheel):
+    pkg = unpacked_wheel / "wheelchair_gym"
+    assert sorted(p.stem for p in (pkg / "configs").glob("*.yaml")) == sorted(AGENTS)
+    for name in AGENTS:
+        for suffix in (".zip", "_vecnormalize.pkl", ".json"):
+            assert (pkg / "agents" / f"{name}{suffix}").is_file()
+
+
+def test_installed_package_finds_configs_and_agents_outside_the_checkout(unpacked_wheel, tmp_path):
+    probe = (
+        "import json, wheelchair_gym, wheelchair_gym.cli as cli\n"
+        "from wheelchair_gym.training import load_config\n"
+        "cfg = load_config('residual_ppo')\n"
+        "print(json.dumps({'module': wheelchair_gym.__file__, 'source': cfg.source,\n"
+        "    'agents': sorted(p.name for p in cli._agents_dir().glob('*.zip'))}))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", probe],
+        cwd=tmp_path,
+        env={"PYTHONPATH": str(unpacked_wheel), "PATH": "/usr/bin:/bin"},
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    found = json.loads(out.stdout.strip().splitlines()[-1])
+    assert Path(found["module"]).is_relative_to(unpacked_wheel)  # not this checkout
+    assert found["source"] == "residual_ppo"
+    assert found["agents"] == [f"{name}.zip" for name in AGENTS]
+
+
+def test_config_by_name_or_path():
+    assert config_names() == sorted(AGENTS)
+    by_name = load_config("residual_ppo")
+    by_path = load_config(REPO / "wheelchair_gym" / "configs" / "residual_ppo.yaml")
+    assert by_name.to_dict() == by_path.to_dict() and by_name.source == "residual_ppo"
+    with pytest.raises(ValueError, match=r"does not exist.*shipped config name \['ppo'"):
+        load_config("residual_ppo_typo")
+
+
+def test_train_help_names_every_shipped_config(capsys):
+    with pytest.raises(SystemExit):
+        main(["train", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert all(name in help_text for name in config_names())
+
+
+def test_compare_warns_when_it_finds_no_agents(tmp_path, capsys, monkeypatch):
+    import wheelchair_gym.cli as cli
+
+    seen = {}
+
+    def run_evaluation(args, console, policies) -> int:
+        seen["p"] = policies
+        return 0
+
+    monkeypatch.setattr(cli, "_run_evaluation", run_evaluation)
+    assert main(["compare", "--agents", str(tmp_path), "--out", str(tmp_path / "out")]) == 0
+    assert "warning: no agents (*.zip) in" in capsys.readouterr().out
+    assert all(p.kind == "controller" for p in seen["p"])
+    main(["compare", "--out", str(tmp_path / "out")])
+    assert sorted(p.label for p in seen["p"] if p.kind == "sb3") == sorted(AGENTS)
