@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import gymnasium as gym
@@ -47,6 +48,17 @@ def _spaces(core: TrackingCore) -> tuple[spaces.Box, spaces.Box]:
     obs = spaces.Box(-OBS_LIMIT, OBS_LIMIT, shape=(core.obs_size,), dtype=np.float32)
     act = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
     return obs, act
+
+
+def _check_display(cfg: TrackingConfig) -> None:
+    """PyBullet's GUI ends the process when there is no display: raise instead."""
+    headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    if cfg.render_mode == "human" and cfg.backend == "pybullet" and headless:
+        raise ValueError(
+            "render_mode='human' opens PyBullet's GUI window, but there is no display (neither "
+            "DISPLAY nor WAYLAND_DISPLAY is set); use render_mode='rgb_array' to get the frames "
+            "as arrays"
+        )
 
 
 class TrackingEnv(gym.Env):
@@ -145,6 +157,7 @@ class TrackingEnv(gym.Env):
     def __init__(self, **kwargs: Any) -> None:
         self.config = make_config(**kwargs)
         self.render_mode = self.config.render_mode
+        _check_display(self.config)
         self.backend = make_backend(self.config, 1)
         self.core = TrackingCore(self.config, self.backend)
         self.observation_space, self.action_space = _spaces(self.core)
