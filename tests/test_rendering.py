@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import gymnasium as gym
+import pytest
 
 import wheelchair_gym  # noqa: F401  (registers the ids)
 
@@ -42,3 +43,74 @@ def test_human_render_on_the_analytic_backend_needs_no_display(monkeypatch):
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     env = gym.make("wheelchair_gym/DDMRTrack-v0", backend="analytic", render_mode="human")
     env.close()
+
+
+AGENT = REPO / "wheelchair_gym" / "agents" / "residual_ppo.zip"
+
+
+def _video_seconds(path: Path) -> tuple[int, float]:
+    """(frames, seconds of playback) of an MP4 or GIF."""
+    if path.suffix == ".gif":
+        from PIL import Image
+
+        with Image.open(path) as gif:
+            durations = []
+            for i in range(gif.n_frames):
+                gif.seek(i)
+                durations.append(gif.info["duration"])
+        return len(durations), sum(durations) / 1000
+    from moviepy import VideoFileClip
+
+    with VideoFileClip(str(path)) as clip:
+        return sum(1 for _ in clip.iter_frames()), clip.duration
+
+
+@pytest.mark.parametrize("rate", [100.0, 50.0])
+def test_render_fps_is_the_control_rate(rate):
+    env = gym.make("wheelchair_gym/DDMRTrack-v0", backend="analytic", control_rate=rate)
+    assert env.metadata["render_fps"] == rate
+    env.close()
+
+
+def test_record_video_plays_in_real_time(tmp_path):
+    env = gym.make(
+        "wheelchair_gym/DDMRTrack-v0",
+        backend="analytic",
+        render_mode="rgb_array",
+        episode_length=0.4,
+    )
+    env = gym.wrappers.RecordVideo(env, str(tmp_path / "v"), episode_trigger=lambda _: True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample() * 0)
+        done = terminated or truncated
+    env.close()
+    (video,) = (tmp_path / "v").glob("*.mp4")
+    frames, seconds = _video_seconds(video)
+    assert frames == 41 and seconds == pytest.approx(0.41, abs=0.02)  # 40 steps + the reset
+
+
+@pytest.mark.parametrize("suffix", [".gif", ".mp4"])
+def test_render_cli_drives_an_sb3_agent(tmp_path, suffix, capsys):
+    from wheelchair_gym.cli import main
+
+    out = tmp_path / f"agent{suffix}"
+    argv = ["render", "--controller", str(AGENT), "--backend", "analytic", "--seconds", "0.5"]
+    assert main([*argv, "--fps", "10", "--out", str(out)]) == 0
+    assert f"wrote {out}" in " ".join(capsys.readouterr().out.split())
+    frames, seconds = _video_seconds(out)  # frames at t = 0, 0.1, ..., 0.5 s, 0.1 s each
+    assert seconds == pytest.approx(0.6, abs=0.02)
+    assert frames == 6 or suffix == ".gif"  # a GIF merges identical consecutive frames
+
+
+def test_mp4_without_moviepy_is_a_clear_error_before_simulating(tmp_path, monkeypatch, capsys):
+    from wheelchair_gym.cli import main
+
+    monkeypatch.setitem(sys.modules, "moviepy", None)  # import moviepy raises ImportError
+    out = tmp_path / "x.mp4"
+    assert main(["render", "--controller", "2tsm", "--out", str(out)]) == 2
+    text = " ".join(capsys.readouterr().out.split())
+    assert "needs moviepy, the package's video extra" in text and not out.exists()
+    assert main(["render", "--out", str(tmp_path / "x.avi")]) == 2
+    assert "must name a .gif or .mp4 file" in capsys.readouterr().out

@@ -4,7 +4,7 @@ wheelchair-gym reproduce thesis [--out DIR] [--json FILE] [--controllers A,B]
                                 [--trajectories T,U] [--duration S]
 wheelchair-gym design --alpha A --t-conv T --x0 X [--json]
 wheelchair-gym sim2sim [--env ID] [--controllers A,B] [--seconds S] [--json FILE]
-wheelchair-gym render [--env ID] [--controller NAME] [--out FILE.gif] ...
+wheelchair-gym render [--env ID] [--controller NAME|PATH.zip] [--out FILE.gif|FILE.mp4] ...
 wheelchair-gym evaluate --controller NAME|PATH[,...] --suite NAME|PATH --out DIR [--workers N]
 wheelchair-gym compare --suite NAME|PATH --out DIR [--workers N] [--agents DIR]
 wheelchair-gym gate --report FILE --baseline FILE [--tolerance F]
@@ -170,12 +170,12 @@ def cmd_sim2sim(args: argparse.Namespace, console: Console) -> int:
 
 
 def cmd_render(args: argparse.Namespace, console: Console) -> int:
-    from wheelchair_gym.rendering import record_gif
+    from wheelchair_gym.rendering import record_video
 
-    path = record_gif(
+    path = record_video(
         args.env,
         Path(args.out),
-        controller=args.controller,
+        policy=args.controller,
         backend=args.backend,
         seconds=args.seconds,
         fps=args.fps,
@@ -326,14 +326,20 @@ def build_parser() -> argparse.ArgumentParser:
     s2s.add_argument("--json", help="also write the rows as JSON to this file")
     s2s.set_defaults(func=cmd_sim2sim)
 
-    ren = sub.add_parser("render", help="write a GIF of a controller driving a trajectory")
+    ren = sub.add_parser("render", help="write a GIF or MP4 of a policy driving a trajectory")
     ren.add_argument("--env", default="wheelchair_gym/WheelchairTrack-v0", help="env id")
-    ren.add_argument("--controller", default="2tsm", help="built-in controller name")
+    ren.add_argument(
+        "--controller",
+        default="2tsm",
+        help="built-in controller name, SB3 model .zip path or package.module:function",
+    )
     ren.add_argument("--backend", default="pybullet", choices=["pybullet", "analytic"])
     ren.add_argument("--seconds", type=float, default=10.0, help="simulated seconds")
     ren.add_argument("--fps", type=float, default=10.0, help="frames per simulated second")
     ren.add_argument("--seed", type=int, default=0)
-    ren.add_argument("--out", default="reports/render.gif", help="GIF file to write")
+    ren.add_argument(
+        "--out", default="reports/render.gif", help=".gif, or .mp4 (needs the video extra)"
+    )
     ren.set_defaults(func=cmd_render)
 
     suite_help = "a shipped suite (quick, standard, ci) or the path of a suite YAML file"

@@ -152,11 +152,13 @@ class TrackingEnv(gym.Env):
       added, ``plant="ideal"`` reproducing the first release.
     """
 
-    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 25}
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 100.0}
+    """``render_fps``: one frame per control step, so each env declares its ``control_rate``."""
 
     def __init__(self, **kwargs: Any) -> None:
         self.config = make_config(**kwargs)
         self.render_mode = self.config.render_mode
+        self.metadata = {**self.metadata, "render_fps": self.config.control_rate}
         _check_display(self.config)
         self.backend = make_backend(self.config, 1)
         self.core = TrackingCore(self.config, self.backend)
