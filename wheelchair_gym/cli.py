@@ -4,7 +4,7 @@ wheelchair-gym reproduce thesis [--out DIR] [--json FILE] [--controllers A,B]
                                 [--trajectories T,U] [--duration S]
 wheelchair-gym design --alpha A --t-conv T --x0 X [--json]
 wheelchair-gym sim2sim [--env ID] [--controllers A,B] [--seconds S] [--json FILE]
-wheelchair-gym render [--env ID] [--controller NAME] [--out FILE.gif] ...
+wheelchair-gym render [--env ID] [--controller NAME|PATH.zip] [--out FILE.gif|FILE.mp4] ...
 wheelchair-gym evaluate --controller NAME|PATH[,...] --suite NAME|PATH --out DIR [--workers N]
 wheelchair-gym compare --suite NAME|PATH --out DIR [--workers N] [--agents DIR]
 wheelchair-gym gate --report FILE --baseline FILE [--tolerance F]
@@ -20,6 +20,7 @@ import fnmatch
 import json
 import math
 import sys
+from importlib import resources
 from pathlib import Path
 
 from rich.console import Console
@@ -169,12 +170,12 @@ def cmd_sim2sim(args: argparse.Namespace, console: Console) -> int:
 
 
 def cmd_render(args: argparse.Namespace, console: Console) -> int:
-    from wheelchair_gym.rendering import record_gif
+    from wheelchair_gym.rendering import record_video
 
-    path = record_gif(
+    path = record_video(
         args.env,
         Path(args.out),
-        controller=args.controller,
+        policy=args.controller,
         backend=args.backend,
         seconds=args.seconds,
         fps=args.fps,
@@ -184,10 +185,9 @@ def cmd_render(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
-def _agents_dir() -> Path | None:
-    """``training/agents`` of the checkout this package runs from, when there is one."""
-    path = Path(__file__).resolve().parents[1] / "training" / "agents"
-    return path if path.is_dir() else None
+def _agents_dir() -> Path:
+    """The agents shipped in the package (``wheelchair_gym/agents``)."""
+    return Path(str(resources.files("wheelchair_gym") / "agents"))
 
 
 def _run_evaluation(args, console: Console, policies) -> int:
@@ -226,10 +226,16 @@ def cmd_compare(args: argparse.Namespace, console: Console) -> int:
 
     policies = [resolve_policy(c) for c in CONTROLLER_NAMES]
     agents = Path(args.agents) if args.agents else _agents_dir()
-    if args.agents and not agents.is_dir():
+    if not agents.is_dir():
         raise ValueError(f"--agents {agents} is not a folder of model .zip files")
-    if agents is not None:
-        policies += [resolve_policy(str(z)) for z in sorted(agents.glob("*.zip"))]
+    zips = sorted(agents.glob("*.zip"))
+    if not zips:
+        console.print(
+            f"[yellow]warning:[/yellow] no agents (*.zip) in {agents}; scoring the built-in "
+            "controllers only",
+            soft_wrap=True,
+        )
+    policies += [resolve_policy(str(z)) for z in zips]
     return _run_evaluation(args, console, policies)
 
 
@@ -320,14 +326,20 @@ def build_parser() -> argparse.ArgumentParser:
     s2s.add_argument("--json", help="also write the rows as JSON to this file")
     s2s.set_defaults(func=cmd_sim2sim)
 
-    ren = sub.add_parser("render", help="write a GIF of a controller driving a trajectory")
+    ren = sub.add_parser("render", help="write a GIF or MP4 of a policy driving a trajectory")
     ren.add_argument("--env", default="wheelchair_gym/WheelchairTrack-v0", help="env id")
-    ren.add_argument("--controller", default="2tsm", help="built-in controller name")
+    ren.add_argument(
+        "--controller",
+        default="2tsm",
+        help="built-in controller name, SB3 model .zip path or package.module:function",
+    )
     ren.add_argument("--backend", default="pybullet", choices=["pybullet", "analytic"])
     ren.add_argument("--seconds", type=float, default=10.0, help="simulated seconds")
     ren.add_argument("--fps", type=float, default=10.0, help="frames per simulated second")
     ren.add_argument("--seed", type=int, default=0)
-    ren.add_argument("--out", default="reports/render.gif", help="GIF file to write")
+    ren.add_argument(
+        "--out", default="reports/render.gif", help=".gif, or .mp4 (needs the video extra)"
+    )
     ren.set_defaults(func=cmd_render)
 
     suite_help = "a shipped suite (quick, standard, ci) or the path of a suite YAML file"
@@ -348,7 +360,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp_.add_argument("--suite", default="quick", help=suite_help)
     cmp_.add_argument("--out", default="reports/quick", help="output folder (run again to resume)")
     cmp_.add_argument("--workers", type=_workers_arg, default=1, help="processes (default 1)")
-    cmp_.add_argument("--agents", help="folder of SB3 .zip agents (default: training/agents)")
+    cmp_.add_argument("--agents", help="folder of SB3 .zip agents (default: the shipped ones)")
     cmp_.add_argument("--metrics", type=_list_arg, help="table columns, comma-separated")
     cmp_.set_defaults(func=cmd_compare)
 

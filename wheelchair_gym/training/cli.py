@@ -14,11 +14,22 @@ def cmd_train(args: argparse.Namespace, console: Console) -> int:
     result = train(
         args.config, args.out, timesteps=args.timesteps, seed=args.seed, progress=not args.quiet
     )
+    if result.resumed_from == result.num_timesteps:
+        console.print(
+            f"nothing to train: {args.out} holds {result.num_timesteps} env steps already "
+            f"(asked {result.requested}); agent: {result.agent}"
+        )
+        return 0
     resumed = (
         f" (resumed from step {result.resumed_from})" if result.resumed_from is not None else ""
     )
+    rounded = (
+        f" ({result.requested} asked, rounded up to whole rollouts)"
+        if result.num_timesteps > result.requested
+        else ""
+    )
     console.print(
-        f"trained {result.num_timesteps} env steps{resumed} in {result.wall_s:.1f} s; "
+        f"trained {result.num_timesteps} env steps{rounded}{resumed} in {result.wall_s:.1f} s; "
         f"agent: {result.agent}"
     )
     return 0
@@ -30,7 +41,11 @@ def register_cli(subparsers: argparse._SubParsersAction) -> None:
         "train",
         help="train an RL agent from a YAML config (resumes a run found in --out)",
     )
-    parser.add_argument("--config", required=True, help="training config, e.g. training/ppo.yaml")
+    parser.add_argument(
+        "--config",
+        required=True,
+        help="a shipped config (ppo, residual_ppo, residual_ppo_velocity, sac) or a YAML file",
+    )
     parser.add_argument("--out", required=True, help="output folder (checkpoints, tensorboard)")
     parser.add_argument("--timesteps", type=int, help="replace the config's total_timesteps")
     parser.add_argument("--seed", type=int, help="replace the config's first seed")
