@@ -127,3 +127,18 @@ def test_evaluate_writes_report_and_table(tmp_path, capsys):
     assert "no scenario(s) ['nope']" in capsys.readouterr().out
     assert main(["evaluate", "--controller", "9tsm", "--suite", str(suite), "--out", str(out)]) == 2
     assert "unknown policy" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("plant", ["ideal", "real"])
+def test_sim2sim_runs_the_plant_asked_for(tmp_path, plant, capsys):
+    out = tmp_path / "s2s.json"
+    argv = ["sim2sim", "--controllers", "2tsm", "--seconds", "2", "--plant", plant]
+    assert main([*argv, "--json", str(out)]) == 0
+    written = json.loads(out.read_text())
+    assert written["plant"] == plant
+    (row,) = written["rows"]
+    assert row["controller"] == "2tsm" and row["iae_v_pybullet"] > 0
+    printed = capsys.readouterr().out
+    assert f"{plant} plant" in printed
+    stated = "iae_ratio v and w within" if plant == "real" else "max_gap v 0.01"
+    assert f"tolerance for 2TSM: {stated}" in printed

@@ -101,8 +101,8 @@ def test_a_drive_with_per_robot_parameters_equals_separate_drives():
         speed = rng.uniform(-14, 14, size=(3, 2))
         out = shared.step(cmd, speed, 1e-3)
         for i, drive in enumerate(alone):
-            np.testing.assert_allclose(out[i], drive.step(cmd[i : i + 1], speed[i : i + 1], 1e-3)[0],
-                                       rtol=0, atol=1e-12)  # fmt: skip
+            own = drive.step(cmd[i : i + 1], speed[i : i + 1], 1e-3)[0]
+            np.testing.assert_allclose(out[i], own, rtol=0, atol=1e-12)
     assert len({p.backlash for p in params}) == 3
 
 

@@ -3,7 +3,7 @@
 wheelchair-gym reproduce thesis [--out DIR] [--json FILE] [--controllers A,B]
                                 [--trajectories T,U] [--duration S]
 wheelchair-gym design --alpha A --t-conv T --x0 X [--json]
-wheelchair-gym sim2sim [--env ID] [--controllers A,B] [--seconds S] [--json FILE]
+wheelchair-gym sim2sim [--env ID] [--controllers A,B] [--seconds S] [--plant real|ideal] [--json FILE]
 wheelchair-gym render [--env ID] [--controller NAME|PATH.zip] [--out FILE.gif|FILE.mp4] ...
 wheelchair-gym evaluate --controller NAME|PATH[,...] --suite NAME|PATH --out DIR [--workers N]
 wheelchair-gym compare --suite NAME|PATH --out DIR [--workers N] [--agents DIR]
@@ -130,12 +130,21 @@ def cmd_reproduce(args: argparse.Namespace, console: Console) -> int:
 
 def cmd_sim2sim(args: argparse.Namespace, console: Console) -> int:
     from wheelchair_gym.control.factory import CONTROLLER_NAMES
-    from wheelchair_gym.evaluation.sim_to_sim import AGREEMENT_TOLERANCE, compare_backends
+    from wheelchair_gym.evaluation.sim_to_sim import (
+        AGREEMENT_TOLERANCE,
+        REAL_PLANT_IAE_RATIO,
+        compare_backends,
+    )
 
-    kwargs = {"episode_length": args.seconds} if args.seconds else {}
+    kwargs = {"plant": args.plant}
+    if args.seconds:
+        kwargs["episode_length"] = args.seconds
     with console.status(f"running every controller on both backends of {args.env}..."):
         rows = compare_backends(args.env, args.controllers or CONTROLLER_NAMES, **kwargs)
-    table = Table(title=f"Sim-to-sim: {args.env}, PyBullet vs analytic (randomisation off)")
+    table = Table(
+        title=f"Sim-to-sim: {args.env}, {args.plant} plant, PyBullet vs analytic "
+        "(randomisation off)"
+    )
     cols = (
         "controller",
         "iae_v_analytic",
@@ -152,9 +161,13 @@ def cmd_sim2sim(args: argparse.Namespace, console: Console) -> int:
     for row in rows:
         table.add_row(row["controller"], *(_fmt(row[c]) for c in cols[1:]))
     console.print(table)
+    if args.plant == "ideal":
+        stated = f"max_gap v {AGREEMENT_TOLERANCE['v']}, w {AGREEMENT_TOLERANCE['w']}"
+    else:
+        stated = "iae_ratio v and w within {} to {}".format(*REAL_PLANT_IAE_RATIO)
     console.print(
-        f"max_gap = max |velocity_pybullet - velocity_analytic| / peak reference; stated "
-        f"tolerance for 2TSM: v {AGREEMENT_TOLERANCE['v']}, w {AGREEMENT_TOLERANCE['w']}"
+        "max_gap = max |velocity_pybullet - velocity_analytic| / peak reference; stated "
+        f"tolerance for 2TSM: {stated}"
     )
     if args.json:
         write_json_atomic(
@@ -162,7 +175,8 @@ def cmd_sim2sim(args: argparse.Namespace, console: Console) -> int:
             {
                 "version": __version__,
                 "env": args.env,
-                "tolerance": AGREEMENT_TOLERANCE,
+                "plant": args.plant,
+                "tolerance": AGREEMENT_TOLERANCE if args.plant == "ideal" else REAL_PLANT_IAE_RATIO,
                 "rows": rows,
             },
         )
@@ -323,6 +337,9 @@ def build_parser() -> argparse.ArgumentParser:
     s2s.add_argument("--env", default="wheelchair_gym/DDMRTrack-v0", help="registered env id")
     s2s.add_argument("--controllers", type=_list_arg, help="comma-separated subset")
     s2s.add_argument("--seconds", type=float, help="episode length (default: the env's)")
+    s2s.add_argument(
+        "--plant", choices=("real", "ideal"), default="real", help="the plant (default: real)"
+    )
     s2s.add_argument("--json", help="also write the rows as JSON to this file")
     s2s.set_defaults(func=cmd_sim2sim)
 

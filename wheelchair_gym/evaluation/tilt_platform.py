@@ -45,10 +45,19 @@ settled to on the level platform; ``nominal_deg`` the model's rigid body and nom
 (:func:`body_margin`). Rearward it is the closed form ``atan(cog_x / cog_z)`` (the CoG's distance
 ahead of the drive-wheel contacts over its height).
 
-Measured with step 0.25 deg (``python -m wheelchair_gym.evaluation.tilt_platform``, about 25 s):
+**Anti-tip rollers** (``anti_tip``, e.g. ``robot_spec.real.anti_tip``): the chair rocks back onto
+them as the casters lift; rearward it then tips over them, which lifts the drive wheels, so the
+lifting wheels are the casters and the drive wheels, and ``tip_tilt_deg`` counts from the tilt at
+the last stable angle (resting on the rollers). The rollers get friction on the platform (the
+standard's stop: free rollers would let the chair roll down once they carry the load), and the
+rearward prediction is taken from the state once they carry load; ``nominal_deg`` is the rocked
+rigid body's closed form (:func:`nominal_tip_angle`).
+
+Measured with step 0.25 deg (``python -m wheelchair_gym.evaluation.tilt_platform``, about 61 s):
 with a 75 kg user the chair tips at 21.50 deg rearward, 36.25 forward and 26.75 to either side
 against predicted 21.29, 36.10 and 26.60; with 100 kg at 20.50, 34.50 and 25.25 against 20.36,
-34.26 and 25.20, sliding less than 1 mm.
+34.26 and 25.20, sliding less than 1 mm. With the rollers, rearward at 39.00 (75 kg, predicted
+38.84) and 37.25 deg (100 kg, 36.97), having rolled 23 mm back onto them.
 """
 
 from __future__ import annotations
