@@ -158,6 +158,55 @@ def test_odometry_heading_and_lateral_drift_of_a_radius_error_on_a_straight_line
     assert straight(robot, [e_r, 0.0, 0.0], D, N)[2] == pytest.approx(heading, rel=1e-9)
 
 
+def test_gyrodometry_keeps_the_heading_a_radius_error_would_turn():
+    """With the heading from a bias-free gyro the same 1 % radius error no longer turns the
+    odometry; the position error left is the distance error along the line."""
+    robot = LAB_DDMR.params
+    R, D, N, e_r = robot.wheel_radius, 5.0, 500, 0.01
+    odo = Odometry(1, robot)
+    odo.reset([0], np.random.default_rng(0), calibration=[e_r, 0.0, 0.0])
+    plant = np.arange(N + 1)[:, None] * (D / N / R) * np.ones(2)
+    real = np.array([odo.true_wheel_angles(p[None])[0] for p in plant])
+    for delta in np.diff(real, axis=0):
+        pose = odo.step(delta[None], dtheta=np.zeros(1))[0]
+    assert pose[2] == 0.0 and pose[1] == 0.0
+    assert pose[0] == pytest.approx(D * (1 + 1 / (1 + e_r)) / 2, rel=1e-12)
+
+
+def test_the_gyro_is_fused_into_the_measured_yaw_rate_and_the_heading():
+    """The env with a gyro: with zero bias and noise the measured yaw rate is the true mean
+    rate over each period and the odometry's heading the true heading; with the default bias
+    and noise, and odometry only (no fix), the heading drifts far less than the wheels' own."""
+    import gymnasium as gym
+
+    import wheelchair_gym  # noqa: F401
+
+    def heading_error(**real):
+        env = gym.make(
+            "wheelchair_gym/WheelchairTrackResidual-v0",
+            backend="analytic",
+            real_plant={"localization": "odometry", "radius_error": 0.01, **real},
+        )
+        env.reset(seed=3)
+        worst = 0.0
+        for _ in range(1000):
+            _, _, term, trunc, info = env.step(np.zeros(2, dtype=np.float32))
+            gap = info["estimated_pose"][2] - info["pose"][2]
+            worst = max(worst, abs(math.remainder(gap, 2 * math.pi)))
+            if real.get("gyro") and not real.get("gyro_noise", 1):
+                assert abs(gap) < 1e-9
+            if term or trunc:
+                break
+        env.close()
+        return worst
+
+    wheels = heading_error()
+    gyro = heading_error(gyro=True, gyro_bias=0.0, gyro_noise=0.0)
+    biased = heading_error(gyro=True)
+    assert gyro < 1e-9
+    assert biased < wheels / 3
+
+
 def test_odometry_without_calibration_error_does_not_drift():
     robot = POWER_WHEELCHAIR.params
     pose = straight(robot, [0.0, 0.0, 0.0], 7.0, 700)

@@ -3,7 +3,8 @@
 wheelchair-gym reproduce thesis [--out DIR] [--json FILE] [--controllers A,B]
                                 [--trajectories T,U] [--duration S]
 wheelchair-gym design --alpha A --t-conv T --x0 X [--json]
-wheelchair-gym sim2sim [--env ID] [--controllers A,B] [--seconds S] [--plant real|ideal] [--json FILE]
+wheelchair-gym sim2sim [--env ID] [--controllers A,B] [--seconds S] [--plant real|ideal]
+                       [--json FILE]
 wheelchair-gym render [--env ID] [--controller NAME|PATH.zip] [--out FILE.gif|FILE.mp4] ...
 wheelchair-gym evaluate --controller NAME|PATH[,...] --suite NAME|PATH --out DIR [--workers N]
 wheelchair-gym compare --suite NAME|PATH --out DIR [--workers N] [--agents DIR]

@@ -44,6 +44,10 @@ class RealPlant:
     :param caster_scrub: m, caster contact-patch radius for the scrub torque (PyBullet).
     :param tyre_stiffness: N/m, vertical stiffness of the drive tyres' contact (PyBullet).
     :param tyre_damping: N s/m, its damping (PyBullet).
+    :param gyro: fit a yaw-rate gyro: the measured yaw rate is its reading and the odometry's
+        heading integrates it (wheel distances still from the encoders).
+    :param gyro_bias: rad/s, half width of the gyro's per-episode bias range.
+    :param gyro_noise: rad/s, std of its white noise per control-period sample.
     :param tip_hold: s, how long the stability margin must stay negative to count as a tip.
     :param tip_angle: rad, roll or pitch beyond which the body has tipped (nose up: beyond the
         anti-tip rollers' rest pitch plus this).
@@ -71,6 +75,13 @@ class RealPlant:
     caster_scrub: float
     tyre_stiffness: float
     tyre_damping: float
+    gyro: bool = False
+    # estimates for an automotive-grade MEMS gyro: residual bias within +-0.05 deg/s after a
+    # standstill calibration at power-up (an uncalibrated consumer part: ~0.3 deg/s, which
+    # drifts the heading as fast as a 0.75 % wheel-radius error), angle random walk
+    # ~0.01 deg/s/sqrt(Hz) (0.1 deg/s per sample at 100 Hz)
+    gyro_bias: float = math.radians(0.05)
+    gyro_noise: float = math.radians(0.1)
     tip_hold: float = 0.05
     tip_angle: float = math.radians(10.0)
     anti_tip: AntiTip | None = None

@@ -383,12 +383,17 @@ class Odometry:
             -1,
         )
 
-    def step(self, delta_angles: np.ndarray) -> np.ndarray:
+    def step(self, delta_angles: np.ndarray, dtheta: np.ndarray | None = None) -> np.ndarray:
         """Integrate the encoder increments ``delta_angles (n, 2)`` rad (``Encoders.delta``)
-        with the nominal geometry; the dead-reckoned pose (n, 3)."""
+        with the nominal geometry; the dead-reckoned pose (n, 3). With ``dtheta (n,)`` rad (a
+        gyro's integrated yaw rate) the heading follows it instead of the wheels' difference
+        ("gyrodometry"; the distance still comes from the wheels)."""
         d = _shape("delta_angles", delta_angles, (self.n, 2)) * self.radius
         ds = (d[:, 0] + d[:, 1]) / 2
-        dth = (d[:, 0] - d[:, 1]) / (2 * self.half_track)
+        if dtheta is None:
+            dth = (d[:, 0] - d[:, 1]) / (2 * self.half_track)
+        else:
+            dth = _shape("dtheta", dtheta, (self.n,))
         mid = self.pose[:, 2] + dth / 2
         self.pose[:, 0] += ds * np.cos(mid)
         self.pose[:, 1] += ds * np.sin(mid)

@@ -139,6 +139,8 @@ _REAL_LIMITS = {
     "tyre_stiffness": (0.0, 1e8),
     "tyre_damping": (0.0, 1e6),
     "tip_angle": (0.0, math.pi / 2),
+    "gyro_bias": (0.0, 1.0),
+    "gyro_noise": (0.0, 10.0),
 }
 """Bounds of the real plant's scalar parameters (a value outside is a unit error)."""
 
@@ -185,6 +187,8 @@ def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
         )
     if "localization" in values:
         choice("real_plant.localization", values["localization"], LOCALIZATIONS)
+    if "gyro" in values and not isinstance(values["gyro"], bool):
+        raise ValueError(f"real_plant.gyro must be true or false, got {values['gyro']!r}")
     if "anti_tip" in values:
         values["anti_tip"] = _anti_tip(base.anti_tip, values["anti_tip"])
     if "spread" in values:

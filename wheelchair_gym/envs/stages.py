@@ -13,11 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wheelchair_gym.control.kinematic import KanayamaLaw, VelocityCommand
+from wheelchair_gym.control.kinematic import KanayamaLaw, VelocityCommand, wrap_angle
 from wheelchair_gym.dynamics.params import RobotParams
 from wheelchair_gym.dynamics.uncertainty import Envelope
 from wheelchair_gym.robots import RealPlant
-from wheelchair_gym.sensing import Encoders, Odometry, PoseEstimator, PositionFix
+from wheelchair_gym.sensing import Encoders, Gyro, Odometry, PoseEstimator, PositionFix
 from wheelchair_gym.trajectories import ReferenceSample, Trajectory
 
 COMMAND_FILTER_TAU = 0.1
@@ -271,6 +271,10 @@ class RealSensing(Stage):
         self.radius, self.half_track = robot.wheel_radius, robot.half_track
         self.encoders = Encoders(n, real.counts_per_rev)
         self.odometry = Odometry(n, robot, real.radius_error, real.track_error)
+        self.gyro = (
+            Gyro(n, (-real.gyro_bias, real.gyro_bias), real.gyro_noise) if real.gyro else None
+        )
+        self.heading = np.zeros(n)  # the true heading at the last read, for the gyro
         self.fusing = real.localization == "odometry+fix"
         self.fix = PositionFix(
             n, dt, real.fix_rate, real.fix_sigma, real.fix_heading_sigma, real.fix_latency
@@ -289,16 +293,28 @@ class RealSensing(Stage):
         self.odometry.reset(rows, rng, pose=self.start_pose)
         self.fix.reset(rows, rng)
         self.estimator.reset(rows, rng)
+        if self.gyro is not None:
+            self.gyro.reset(rows, rng)
+            self.heading[rows] = self.start_pose[2]
 
     def step(self, wheel_angles, true_pose, t, rng) -> tuple[np.ndarray, np.ndarray]:
-        """The estimated pose (n, 3) and measured ``[v, w]`` (n, 2) at the control instant."""
+        """The estimated pose (n, 3) and measured ``[v, w]`` (n, 2) at the control instant.
+        With the gyro, ``w`` is its reading of the mean yaw rate over the period (an IMU's
+        integrated delta angle) and the odometry's heading integrates it."""
         _, speed = self.encoders.step(self.odometry.true_wheel_angles(wheel_angles), self.dt)
-        odometry = self.odometry.step(self.encoders.delta)
-        fix = self.fix.step(true_pose, t, rng) if self.fusing else None
-        pose = self.estimator.step(odometry, t, fix, true_pose)
         R, L = self.radius, self.half_track
         right, left = speed[:, 0], speed[:, 1]
-        return pose, np.stack([R * (right + left) / 2, R * (right - left) / (2 * L)], -1)
+        v, w = R * (right + left) / 2, R * (right - left) / (2 * L)
+        if self.gyro is None:
+            odometry = self.odometry.step(self.encoders.delta)
+        else:
+            turned = wrap_angle(true_pose[:, 2] - self.heading)
+            self.heading = true_pose[:, 2].copy()
+            w = self.gyro.step(turned / self.dt, rng)
+            odometry = self.odometry.step(self.encoders.delta, w * self.dt)
+        fix = self.fix.step(true_pose, t, rng) if self.fusing else None
+        pose = self.estimator.step(odometry, t, fix, true_pose)
+        return pose, np.stack([v, w], -1)
 
 
 class TipDetector(Stage):
