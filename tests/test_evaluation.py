@@ -1,6 +1,7 @@
 """The evaluator end to end: runner (serial == parallel, resume), policies, reports, HTML, gate."""
 
 import json
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -10,9 +11,9 @@ from wheelchair_gym.evaluation import runner
 from wheelchair_gym.evaluation.gate import regressions
 from wheelchair_gym.evaluation.metrics import METRIC_NAMES
 from wheelchair_gym.evaluation.pipeline import evaluate
-from wheelchair_gym.evaluation.policies import resolve_policy
+from wheelchair_gym.evaluation.policies import resolve_policies, resolve_policy
 from wheelchair_gym.evaluation.report import load_report
-from wheelchair_gym.evaluation.suites import parse_suite
+from wheelchair_gym.evaluation.suites import Scenario, Suite, parse_suite
 
 TINY = """
 name: tiny
@@ -191,3 +192,49 @@ def test_resume_reruns_an_episode_whose_scenario_changed(suite, tmp_path, monkey
     second = runner.run_suite(edited, policies, tmp_path, progress=False)
     assert calls == ["lab-left"]  # the unchanged PyBullet scenario was reused
     assert first[1].metrics != second[1].metrics
+
+
+@pytest.fixture(scope="module")
+def two_agents(tmp_path_factory):
+    """Two untrained PPO models saved as ``runs/a/agent.zip`` and ``runs/b/agent.zip``, as two
+    ``train`` runs leave them."""
+    from stable_baselines3 import PPO
+
+    root = tmp_path_factory.mktemp("runs")
+    env = gym.make("wheelchair_gym/DDMRTrack-v0", backend="analytic", episode_length=1.0)
+    paths = []
+    for seed, name in enumerate("ab"):
+        path = root / name / "agent.zip"
+        path.parent.mkdir()
+        PPO("MlpPolicy", env, n_steps=64, batch_size=64, seed=seed, device="cpu").save(path)
+        paths.append(str(path))
+    return paths
+
+
+def test_models_of_the_same_file_name_get_labels_and_episodes_of_their_own(
+    suite, tmp_path, two_agents
+):
+    policies = resolve_policies(two_agents)
+    assert [p.label for p in policies] == ["a/agent", "b/agent"]
+    lab = Suite("lab", suite.scenarios[:1])
+    out = evaluate(lab, policies, tmp_path, progress=False, figures=False)
+    rows = out.report["results"]
+    assert sorted({r["controller"] for r in rows}) == ["a/agent", "b/agent"] and len(rows) == 4
+    by_label = {r["controller"]: r["metrics"]["peak_torque"] for r in rows if r["seed"] == 0}
+    assert by_label["a/agent"] != by_label["b/agent"]  # two models, two results
+    assert len(list(tmp_path.glob("episodes/*/lab-left/seed*.json"))) == 4
+
+
+def test_a_policy_twice_or_a_label_unfit_for_a_folder_is_refused_before_any_work(
+    suite, tmp_path, two_agents
+):
+    with pytest.raises(ValueError, match="given more than once"):
+        runner.run_suite(suite, resolve_policies([two_agents[0]] * 2), tmp_path, progress=False)
+    bad = tmp_path / "my agent.zip"
+    bad.write_bytes(Path(two_agents[0]).read_bytes())
+    with pytest.raises(ValueError, match="label 'my agent' is not usable as a folder name"):
+        runner.run_suite(suite, resolve_policies([str(bad)]), tmp_path, progress=False)
+    outside = Scenario("../x", "wheelchair_gym/DDMRTrack-v0", {"backend": "analytic"})
+    with pytest.raises(ValueError, match="scenario name '../x' is not usable"):
+        runner.run_suite(Suite("s", (outside,)), [resolve_policy("pid")], tmp_path, progress=False)
+    assert not (tmp_path / "episodes").exists() and not (tmp_path.parent / "x").exists()

@@ -215,22 +215,22 @@ def _table_metrics(args) -> tuple[str, ...]:
 
 
 def cmd_evaluate(args: argparse.Namespace, console: Console) -> int:
-    from wheelchair_gym.evaluation.policies import resolve_policy
+    from wheelchair_gym.evaluation.policies import resolve_policies
 
-    return _run_evaluation(args, console, [resolve_policy(c) for c in args.controller])
+    return _run_evaluation(args, console, resolve_policies(args.controller))
 
 
 def cmd_compare(args: argparse.Namespace, console: Console) -> int:
     from wheelchair_gym.control.factory import CONTROLLER_NAMES
-    from wheelchair_gym.evaluation.policies import resolve_policy
+    from wheelchair_gym.evaluation.policies import resolve_policies
 
-    policies = [resolve_policy(c) for c in CONTROLLER_NAMES]
+    policies = list(CONTROLLER_NAMES)
     agents = Path(args.agents) if args.agents else _agents_dir()
     if args.agents and not agents.is_dir():
         raise ValueError(f"--agents {agents} is not a folder of model .zip files")
     if agents is not None:
-        policies += [resolve_policy(str(z)) for z in sorted(agents.glob("*.zip"))]
-    return _run_evaluation(args, console, policies)
+        policies += [str(z) for z in sorted(agents.glob("*.zip"))]
+    return _run_evaluation(args, console, resolve_policies(policies))
 
 
 def cmd_gate(args: argparse.Namespace, console: Console) -> int:

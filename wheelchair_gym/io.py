@@ -1,13 +1,28 @@
-"""Atomic file writes: a crash mid-write never leaves a truncated file behind."""
+"""Writing result files: atomically (a crash mid-write never leaves a truncated file behind), under
+names that are safe path components."""
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+SAFE_NAME = re.compile(r"[A-Za-z0-9_+-][A-Za-z0-9._+-]*")
+
+
+def check_name(name: str, what: str) -> str:
+    """``name`` if it is safe as one folder or file name (it cannot climb out of the output folder
+    or hide among temporary files); a ValueError naming ``what`` and the rule otherwise."""
+    if not isinstance(name, str) or not SAFE_NAME.fullmatch(name) or len(name) > 200:
+        raise ValueError(
+            f"{what} {name!r} is not usable as a folder name: use letters, digits, '.', '_', '-' "
+            "and '+' only (at most 200), not starting with '.'"
+        )
+    return name
 
 
 def save_atomic(path: Path, save: Callable[[Path], object]) -> Path:

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import importlib
 import json
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections import Counter
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,7 @@ from gymnasium import spaces
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
 from wheelchair_gym.envs.config import POLICY_KEYS
 from wheelchair_gym.evaluation.rollout import zero_action
+from wheelchair_gym.io import check_name
 
 SB3_ALGORITHMS = ("PPO", "SAC", "TD3", "A2C", "DDPG")
 
@@ -27,7 +29,8 @@ SB3_ALGORITHMS = ("PPO", "SAC", "TD3", "A2C", "DDPG")
 class PolicySpec:
     """What to evaluate, picklable so that worker processes can rebuild it.
 
-    :param label: the name in reports (controller name, model file stem, ``module:function``).
+    :param label: the name in reports (controller name, model file stem, ``module:function``);
+        model files of the same stem are told apart by their folders (:func:`resolve_policies`).
     :param kind: ``controller``, ``sb3`` or ``callable``.
     :param target: controller name, path of the model zip, or ``module:function``.
     :param env_kwargs: what the policy needs of the env (its
@@ -41,6 +44,11 @@ class PolicySpec:
     target: str
     env_kwargs: dict = field(default_factory=dict)
     robot: str | None = None
+
+    @property
+    def folder(self) -> str:
+        """The folder of this policy's episode files (the label, ``/`` and ``:`` made ``_``)."""
+        return self.label.replace("/", "_").replace(":", "_")
 
 
 def _sb3_metadata(path: Path) -> dict:
@@ -79,6 +87,48 @@ def resolve_policy(text: str) -> PolicySpec:
         f"unknown policy {text!r}: give a controller name {list(CONTROLLER_NAMES)}, the path of "
         "a stable-baselines3 model .zip, or a callable as package.module:function"
     )
+
+
+def resolve_policies(texts: Sequence[str]) -> list[PolicySpec]:
+    """:func:`resolve_policy` of each of ``texts``, labelled apart: model files of the same stem
+    (every ``train`` run writes ``agent.zip``) get the folders above them in their labels until
+    the labels differ, so ``runs/a/agent.zip`` and ``runs/b/agent.zip`` become ``a/agent`` and
+    ``b/agent``."""
+    specs = [resolve_policy(text) for text in texts]
+    depth = 0
+    while True:
+        counts = Counter(s.label for s in specs)
+        depth += 1
+        relabelled = [
+            _with_folders(s, depth) if s.kind == "sb3" and counts[s.label] > 1 else s for s in specs
+        ]
+        if relabelled == specs:
+            return specs
+        specs = relabelled
+
+
+def _with_folders(spec: PolicySpec, depth: int) -> PolicySpec:
+    path = Path(spec.target)
+    label = "/".join([*path.parent.parts[1:][-depth:], path.stem])
+    return replace(spec, label=label)
+
+
+def check_policies(specs: Sequence[PolicySpec]) -> None:
+    """Fail unless every policy has a label of its own that is usable as a folder name (its
+    episode files are written under it)."""
+    seen: dict[str, PolicySpec] = {}
+    for spec in specs:
+        check_name(spec.folder, f"policy {spec.target!r}: label")
+        other = seen.setdefault(spec.folder, spec)
+        if other is spec:
+            continue
+        if other.target == spec.target:
+            raise ValueError(f"policy {spec.target!r} is given more than once; give it once")
+        raise ValueError(
+            f"policies {other.target!r} (label {other.label!r}) and {spec.target!r} (label "
+            f"{spec.label!r}) would write their episodes to the same folder {spec.folder!r}; "
+            "rename one of them"
+        )
 
 
 def _check_spaces(label: str, model_obs, model_act, env_obs, env_act) -> None:

@@ -26,12 +26,12 @@ from rich.progress import Progress
 
 from wheelchair_gym import __version__  # (the import registers the env ids in workers)
 from wheelchair_gym.evaluation.metrics import episode_metrics
-from wheelchair_gym.evaluation.policies import PolicySpec, make_actor
+from wheelchair_gym.evaluation.policies import PolicySpec, check_policies, make_actor
 from wheelchair_gym.evaluation.records import SIGNALS, EpisodeRecord, EpisodeResult
 from wheelchair_gym.evaluation.report import git_revision
 from wheelchair_gym.evaluation.rollout import rollout
 from wheelchair_gym.evaluation.suites import Scenario, Suite
-from wheelchair_gym.io import write_json_atomic
+from wheelchair_gym.io import check_name, write_json_atomic
 
 INFO_KEYS = {"margin": "stability_margin"}
 """Record signal -> env ``info`` key, where the names differ."""
@@ -67,8 +67,7 @@ class Task:
 
     def stem(self, out_dir: Path) -> Path:
         """Where this episode's files live (without suffix)."""
-        label = self.policy.label.replace("/", "_").replace(":", "_")
-        return out_dir / "episodes" / label / self.scenario.name / f"seed{self.seed}"
+        return out_dir / "episodes" / self.policy.folder / self.scenario.name / f"seed{self.seed}"
 
 
 def make_env(scenario: Scenario, policy: PolicySpec, **overrides) -> gym.Env:
@@ -180,10 +179,12 @@ def run_suite(
     """Run every policy on every scenario and seed; resume what ``out_dir`` already holds."""
     if not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    check_policies(policies)
     tasks = tasks_for(suite, policies)
     checked = set()
     for task in tasks:
         if (task.policy.label, task.scenario.name) not in checked:
+            check_name(task.scenario.name, "scenario name")
             check_policy(task.scenario, task.policy)
             checked.add((task.policy.label, task.scenario.name))
     out_dir = Path(out_dir)

@@ -6,7 +6,7 @@ A suite file::
     description: ...                 # optional
     seeds: [0, 1]                    # default seeds of every scenario
     scenarios:                       # required, non-empty
-      - name: ddmr-circle-centre     # required, unique in the suite
+      - name: ddmr-circle-centre     # required, unique in the suite, a safe folder name
         env_id: wheelchair_gym/DDMRTrack-v0
         description: ...             # optional
         seeds: [0, 1, 2]             # optional, overrides the suite's
@@ -32,6 +32,7 @@ import yaml
 
 from wheelchair_gym.envs import ENV_IDS
 from wheelchair_gym.envs.config import POLICY_KEYS, env_config
+from wheelchair_gym.io import check_name
 
 SUITE_KEYS = {"name", "description", "seeds", "scenarios"}
 SCENARIO_KEYS = {"name", "env_id", "description", "seeds", "env"}
@@ -153,6 +154,10 @@ def _scenario(item: object, index: int, default_seeds: tuple[int, ...], source: 
     if unknown:
         _fail(where, f"unknown key(s) {unknown}; a scenario has {sorted(SCENARIO_KEYS)}")
     name = _text(item.get("name"), where, "name")
+    try:
+        check_name(name, "name")  # the scenario's episode files are written under it
+    except ValueError as exc:
+        _fail(where, str(exc))
     env_id = item.get("env_id")
     if env_id not in ENV_IDS:
         _fail(where, f"env_id {env_id!r} is not a wheelchair_gym env; choose from {list(ENV_IDS)}")
