@@ -12,6 +12,7 @@ from wheelchair_gym.evaluation.gate import regressions
 from wheelchair_gym.evaluation.metrics import METRIC_NAMES
 from wheelchair_gym.evaluation.pipeline import evaluate
 from wheelchair_gym.evaluation.policies import resolve_policies, resolve_policy
+from wheelchair_gym.evaluation.records import EpisodeRecord
 from wheelchair_gym.evaluation.report import load_report
 from wheelchair_gym.evaluation.suites import Scenario, Suite, parse_suite
 
@@ -238,3 +239,38 @@ def test_a_policy_twice_or_a_label_unfit_for_a_folder_is_refused_before_any_work
     with pytest.raises(ValueError, match="scenario name '../x' is not usable"):
         runner.run_suite(Suite("s", (outside,)), [resolve_policy("pid")], tmp_path, progress=False)
     assert not (tmp_path / "episodes").exists() and not (tmp_path.parent / "x").exists()
+
+
+def test_corrupt_or_unverifiable_episode_files_are_run_again_with_a_warning(
+    tmp_path, monkeypatch, caplog
+):
+    three = parse_suite(TINY.replace("seeds: [0, 1]", "seeds: [0, 1, 2, 3]"), "three")
+    three = Suite("three", three.scenarios[:1])
+    policies = [resolve_policy("2tsm")]
+    first = runner.run_suite(three, policies, tmp_path, progress=False)
+    folder = tmp_path / "episodes/2tsm/lab-left"
+    edited = json.loads((folder / "seed0.json").read_text())
+    edited["metrics"]["iae_v"] = float("nan")
+    (folder / "seed0.json").write_text(json.dumps(edited))
+    npz = (folder / "seed1.npz").read_bytes()
+    (folder / "seed1.npz").write_bytes(npz[: len(npz) // 2])
+    old = json.loads((folder / "seed2.json").read_text())
+    del old["checksum"], old["record_sha256"]
+    (folder / "seed2.json").write_text(json.dumps(old))
+    calls = []
+    original = runner.run_episode
+    monkeypatch.setattr(
+        runner, "run_episode", lambda sc, p, s: (calls.append(s), original(sc, p, s))[1]
+    )
+    with caplog.at_level("WARNING", logger=runner.__name__):
+        again = runner.run_suite(three, policies, tmp_path, progress=False)
+    assert sorted(calls) == [0, 1, 2]  # seed 3 verified and reused
+    assert [r.to_dict() for r in again] == [r.to_dict() for r in first]
+    messages = "\n".join(caplog.messages)
+    assert f"{folder / 'seed0.json'} does not match its checksum" in messages
+    assert f"{folder / 'seed1.npz'} does not match the checksum" in messages
+    assert f"{folder / 'seed2.json'} has no checksum" in messages
+    assert messages.count("running the episode again") == 3
+    (folder / "seed1.npz").write_bytes(npz[: len(npz) // 2])
+    with pytest.raises(ValueError, match="not a readable episode record"):
+        EpisodeRecord.load(folder / "seed1.npz")

@@ -8,6 +8,7 @@ from it alone, so a saved record can be re-scored or re-plotted later.
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -81,7 +82,7 @@ class EpisodeRecord:
             with np.load(path) as data:
                 meta = json.loads(str(data["meta"]))
                 signals = {s: data[s] for s in SIGNALS}
-        except (OSError, ValueError, KeyError) as exc:
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
             raise ValueError(
                 f"{path} is not a readable episode record ({exc}); delete it and run again"
             ) from None

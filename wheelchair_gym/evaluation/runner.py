@@ -7,13 +7,16 @@ that is interrupted and started again skips what it already has. An episode file
 when its fingerprint matches: the same scenario settings, policy (an SB3 model's file contents
 and its VecNormalize statistics included), seed and package version; anything else runs again.
 Each episode file also records the git revision that ran it, and :func:`episode_revisions`
-collects them for the report, so a run resumed across code changes says so.
+collects them for the report, so a run resumed across code changes says so. The result JSON
+carries a checksum over itself and the record's bytes; an episode whose files fail it (edited,
+truncated, or written before there were checksums) is run again, with a warning naming the file.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import multiprocessing
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -35,6 +38,8 @@ from wheelchair_gym.io import check_name, write_json_atomic
 
 INFO_KEYS = {"margin": "stability_margin"}
 """Record signal -> env ``info`` key, where the names differ."""
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,12 +130,27 @@ def run_episode(
         env.close()
 
 
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _checksum(row: dict) -> str:
+    """sha256 of a result row without its ``checksum`` (the record's hash is in the row)."""
+    body = {k: v for k, v in row.items() if k != "checksum"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
 def _run_and_save(task: Task, out_dir: Path, fingerprint: str, revision: str | None):
     result, record = run_episode(task.scenario, task.policy, task.seed)
     stem = task.stem(out_dir)
-    record.save(stem.with_suffix(".npz"))
-    row = {**result.to_dict(), "fingerprint": fingerprint, "git_revision": revision}
-    write_json_atomic(stem.with_suffix(".json"), row)
+    npz = record.save(stem.with_suffix(".npz"))
+    row = {
+        **result.to_dict(),
+        "fingerprint": fingerprint,
+        "git_revision": revision,
+        "record_sha256": _sha256(npz),
+    }
+    write_json_atomic(stem.with_suffix(".json"), {**row, "checksum": _checksum(row)})
     return result
 
 
@@ -144,17 +164,35 @@ def episode_revisions(tasks: Sequence[Task], out_dir: Path) -> list[str | None]:
 
 
 def _load_done(task: Task, out_dir: Path, fingerprint: str) -> EpisodeResult | None:
-    """The recorded result of ``task``, or None when it must run (missing, unreadable, stale)."""
-    path = task.stem(out_dir).with_suffix(".json")
-    if not path.exists() or not task.stem(out_dir).with_suffix(".npz").exists():
+    """The recorded result of ``task``, or None when it must run: missing, stale (another
+    fingerprint) or failing its checksum (then with a warning naming the file)."""
+    path, npz = (task.stem(out_dir).with_suffix(s) for s in (".json", ".npz"))
+    if not path.exists():
         return None
     try:
         row = json.loads(path.read_text())
-        if row.get("fingerprint") != fingerprint:
-            return None
-        return EpisodeResult.from_dict(row)
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError) as exc:
+        return _rerun(f"{path} is unreadable ({exc})")
+    if not isinstance(row, dict):
+        return _rerun(f"{path} does not hold a result row")
+    if row.get("fingerprint") != fingerprint:
         return None
+    if "checksum" not in row:
+        return _rerun(f"{path} has no checksum (an older version wrote it), so it is unverified")
+    if row["checksum"] != _checksum(row):
+        return _rerun(f"{path} does not match its checksum (edited or corrupt)")
+    if not npz.exists():
+        return _rerun(f"{npz} is missing")
+    if _sha256(npz) != row.get("record_sha256"):
+        return _rerun(f"{npz} does not match the checksum in {path.name} (truncated or edited)")
+    try:
+        return EpisodeResult.from_dict(row)
+    except ValueError as exc:
+        return _rerun(f"{path}: {exc}")
+
+
+def _rerun(problem: str) -> None:
+    log.warning("%s; running the episode again", problem)
 
 
 def tasks_for(suite: Suite, policies: Sequence[PolicySpec]) -> list[Task]:
