@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from wheelchair_gym.cli import main
@@ -127,3 +128,50 @@ def test_evaluate_writes_report_and_table(tmp_path, capsys):
     assert "no scenario(s) ['nope']" in capsys.readouterr().out
     assert main(["evaluate", "--controller", "9tsm", "--suite", str(suite), "--out", str(out)]) == 2
     assert "unknown policy" in capsys.readouterr().out
+
+
+TINY_SUITE = (
+    "name: s\nscenarios:\n  - name: lab\n    env_id: wheelchair_gym/DDMRTrack-v0\n"
+    "    env: {backend: analytic, episode_length: 0.5}\n"
+)
+
+
+def nan_action(obs):
+    """A callable policy whose actions are not finite."""
+    return np.array([np.nan, 0.0], dtype=np.float32)
+
+
+def test_evaluate_refuses_bad_arguments_and_an_unwritable_out_before_any_episode(tmp_path, capsys):
+    suite = tmp_path / "s.yaml"
+    suite.write_text(TINY_SUITE)
+    out = tmp_path / "out"
+    base = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--workers", "2"]
+    assert main([*base, "--out", str(out), "--metrics", "iae_vv"]) == 2
+    assert "unknown metric(s) ['iae_vv']" in capsys.readouterr().out
+    assert not out.exists()
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    assert main([*base, "--out", str(blocker / "out")]) == 2
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"output folder {blocker / 'out'} is not writable" in text
+    assert main([*base, "--out", str(blocker)]) == 2
+    assert "is not writable" in capsys.readouterr().out
+
+
+def test_error_text_keeps_its_square_brackets(tmp_path, capsys):
+    suite = tmp_path / "s.yaml"
+    suite.write_text(TINY_SUITE)
+    policy = "tests.test_cli:nan_action"
+    argv = ["evaluate", "--controller", policy, "--suite", str(suite), "--out", str(tmp_path)]
+    assert main(argv) == 2
+    assert "action must be finite, got [[nan, 0.0]];" in " ".join(capsys.readouterr().out.split())
+
+
+def test_gate_on_a_report_of_another_suite_says_suite_mismatch(tmp_path, capsys):
+    base = _write_report(tmp_path / "base.json", 1.0)
+    other = json.loads(_write_report(tmp_path / "other.json", 1.0).read_text())
+    other["suite"] = "quick"
+    (tmp_path / "other.json").write_text(json.dumps(other))
+    assert main(["gate", "--report", str(tmp_path / "other.json"), "--baseline", str(base)]) == 2
+    out = capsys.readouterr().out
+    assert "suite mismatch" in out and "'quick'" in out and "regressed" not in out

@@ -23,6 +23,7 @@ import sys
 from pathlib import Path
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from wheelchair_gym import __version__
@@ -195,11 +196,12 @@ def _run_evaluation(args, console: Console, policies) -> int:
     from wheelchair_gym.evaluation.report import results_table
     from wheelchair_gym.evaluation.suites import load_suite
 
+    metrics = _table_metrics(args)  # bad arguments fail before the first episode
     suite = load_suite(args.suite)
     out = evaluate(suite, policies, Path(args.out), workers=args.workers, progress=True)
-    console.print(results_table(out.report, _table_metrics(args)))
-    console.print(f"report: {out.report_json}  (CSV {out.report_csv})")
-    console.print(f"HTML page with the figures: {out.html}")
+    console.print(results_table(out.report, metrics))
+    console.print(escape(f"report: {out.report_json}  (CSV {out.report_csv})"))
+    console.print(escape(f"HTML page with the figures: {out.html}"))
     return 0
 
 
@@ -243,12 +245,14 @@ def cmd_gate(args: argparse.Namespace, console: Console) -> int:
     if found:
         console.print(
             f"[red]gate failed:[/red] {len(found)} metric(s) regressed beyond "
-            f"{args.tolerance:.0%} of {args.baseline}:"
+            f"{args.tolerance:.0%} of {escape(args.baseline)}:"
         )
         for r in found:
-            console.print(f"  - {r.describe()}", soft_wrap=True)
+            console.print(f"  - {escape(r.describe())}", soft_wrap=True)
         return 1
-    console.print(f"gate passed: {args.report} is within {args.tolerance:.0%} of {args.baseline}")
+    console.print(
+        escape(f"gate passed: {args.report} is within {args.tolerance:.0%} of {args.baseline}")
+    )
     return 0
 
 
@@ -387,7 +391,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args, console)
     except ValueError as exc:
-        console.print(f"[red]error:[/red] {exc}")
+        console.print(f"[red]error:[/red] {escape(str(exc))}")
         return 2
 
 

@@ -1,5 +1,5 @@
-"""Writing result files: atomically (a crash mid-write never leaves a truncated file behind), under
-names that are safe path components."""
+"""Writing result files: atomically (a crash mid-write never leaves a truncated file behind), into
+a folder checked for writability before any work, under names that are safe path components."""
 
 from __future__ import annotations
 
@@ -23,6 +23,23 @@ def check_name(name: str, what: str) -> str:
             "and '+' only (at most 200), not starting with '.'"
         )
     return name
+
+
+def check_writable(folder: Path) -> Path:
+    """Create ``folder`` if needed and prove that a file can be written in it; a ValueError that
+    names the folder otherwise."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".write-test.")
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ValueError(
+            f"output folder {folder} is not writable ({exc.strerror or exc}); choose another --out "
+            "or fix its permissions"
+        ) from None
+    return folder
 
 
 def save_atomic(path: Path, save: Callable[[Path], object]) -> Path:

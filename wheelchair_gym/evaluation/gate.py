@@ -7,7 +7,8 @@ seeds of the new report (``new``) is compared with the baseline's (``base``), bo
 ``new > base + tolerance |base| + floor``, a higher-is-better one when
 ``new < base - tolerance |base| - floor``; ``floor`` (:data:`ABSOLUTE_FLOOR`) keeps differences far
 below what matters physically (floating-point noise between machines) from failing the gate.
-A pair or metric missing from the new report, or a non-finite value, is a regression too.
+A pair or metric missing from the new report, or a non-finite value, is a regression too; a
+report of another suite than the baseline's is refused.
 """
 
 from __future__ import annotations
@@ -68,6 +69,11 @@ def regressions(
     """Every metric of ``report`` that is worse than ``baseline`` beyond ``tolerance``."""
     if not (isinstance(tolerance, (int, float)) and math.isfinite(tolerance) and tolerance >= 0):
         raise ValueError(f"tolerance must be a finite number >= 0 (0.05 = 5 %), got {tolerance!r}")
+    if report["suite"] != baseline["suite"]:
+        raise ValueError(
+            f"suite mismatch: the report is of suite {report['suite']!r}, the baseline of suite "
+            f"{baseline['suite']!r}; gate a report of the baseline's suite"
+        )
     new_pairs = pairs_of(report)
     found: list[Regression] = []
     for key, base_pair in sorted(pairs_of(baseline).items()):

@@ -34,7 +34,7 @@ from wheelchair_gym.evaluation.records import SIGNALS, EpisodeRecord, EpisodeRes
 from wheelchair_gym.evaluation.report import git_revision
 from wheelchair_gym.evaluation.rollout import rollout
 from wheelchair_gym.evaluation.suites import Scenario, Suite
-from wheelchair_gym.io import check_name, write_json_atomic
+from wheelchair_gym.io import check_name, check_writable, write_json_atomic
 
 INFO_KEYS = {"margin": "stability_margin"}
 """Record signal -> env ``info`` key, where the names differ."""
@@ -218,6 +218,7 @@ def run_suite(
     if not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
     check_policies(policies)
+    check_writable(out_dir)
     tasks = tasks_for(suite, policies)
     checked = set()
     for task in tasks:
