@@ -1,6 +1,7 @@
 """The evaluator end to end: runner (serial == parallel, resume), policies, reports, HTML, gate."""
 
 import json
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -274,3 +275,26 @@ def test_corrupt_or_unverifiable_episode_files_are_run_again_with_a_warning(
     (folder / "seed1.npz").write_bytes(npz[: len(npz) // 2])
     with pytest.raises(ValueError, match="not a readable episode record"):
         EpisodeRecord.load(folder / "seed1.npz")
+
+
+def test_an_edited_callable_policy_runs_again(suite, tmp_path, monkeypatch):
+    module = tmp_path / "edited_policy.py"
+    module.write_text("import numpy as np\n\ndef act(obs):\n    return np.zeros(2, np.float32)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    lab = Suite("lab", suite.scenarios[:1])
+    policies = [resolve_policy("edited_policy:act")]
+    first = runner.run_suite(lab, policies, tmp_path / "out", progress=False)
+    module.write_text(module.read_text().replace("np.zeros(2, np.float32)", "np.full(2, 0.25)"))
+    monkeypatch.delitem(sys.modules, "edited_policy")  # as a new process would import it
+    calls = []
+    original = runner.run_episode
+    monkeypatch.setattr(
+        runner, "run_episode", lambda sc, p, s: (calls.append(s), original(sc, p, s))[1]
+    )
+    second = runner.run_suite(lab, policies, tmp_path / "out", progress=False)
+    assert calls == [0, 1]
+    assert [r.metrics["peak_torque"] for r in first] == [0.0, 0.0]
+    assert all(r.metrics["peak_torque"] > 0 for r in second)
+    calls.clear()
+    runner.run_suite(lab, policies, tmp_path / "out", progress=False)
+    assert calls == []  # unchanged since: reused

@@ -8,6 +8,7 @@ residual, so every policy goes through the same env loop and recorder.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import json
 from collections import Counter
 from collections.abc import Callable, Sequence
@@ -49,6 +50,17 @@ class PolicySpec:
     def folder(self) -> str:
         """The folder of this policy's episode files (the label, ``/`` and ``:`` made ``_``)."""
         return self.label.replace("/", "_").replace(":", "_")
+
+    def files(self) -> list[Path]:
+        """The files whose contents are the policy: an SB3 model and the normalisation statistics
+        beside it, or the module file of a callable."""
+        if self.kind == "sb3":
+            model = Path(self.target)
+            return [model, model.with_name(model.stem + "_vecnormalize.pkl")]
+        if self.kind == "callable":
+            spec = importlib.util.find_spec(self.target.partition(":")[0])
+            return [Path(spec.origin)] if spec is not None and spec.has_location else []
+        return []
 
 
 def _sb3_metadata(path: Path) -> dict:

@@ -5,7 +5,8 @@ process pool (``workers``); results are identical to a serial run. Each finished
 written at once (result JSON and record .npz, atomically) under ``out_dir/episodes``, so a run
 that is interrupted and started again skips what it already has. An episode file is reused only
 when its fingerprint matches: the same scenario settings, policy (an SB3 model's file contents
-and its VecNormalize statistics included), seed and package version; anything else runs again.
+and its VecNormalize statistics, or a callable's module source, included), seed and package
+version; anything else runs again.
 Each episode file also records the git revision that ran it, and :func:`episode_revisions`
 collects them for the report, so a run resumed across code changes says so. The result JSON
 carries a checksum over itself and the record's bytes; an episode whose files fail it (edited,
@@ -55,12 +56,9 @@ class Task:
     def fingerprint(self) -> str:
         """Hash of everything the episode's outcome depends on (see the module docstring)."""
         policy = asdict(self.policy)
-        if self.policy.kind == "sb3":  # the model and the normalisation statistics beside it
-            model = Path(self.policy.target)
-            stats = model.with_name(model.stem + "_vecnormalize.pkl")
-            policy["sha256"] = [
-                hashlib.sha256(f.read_bytes()).hexdigest() for f in (model, stats) if f.exists()
-            ]
+        files = [f for f in self.policy.files() if f.is_file()]
+        if files:  # a model and its statistics, or a callable's module: their contents count
+            policy["sha256"] = [_sha256(f) for f in files]
         payload = {
             "env_id": self.scenario.env_id,
             "env_kwargs": self.scenario.env_kwargs,
