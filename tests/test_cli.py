@@ -1,11 +1,20 @@
 """The wheelchair-gym command: design and reproduce thesis."""
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from wheelchair_gym.cli import main
+from wheelchair_gym.evaluation import runner
+from wheelchair_gym.evaluation.policies import resolve_policy
+from wheelchair_gym.evaluation.suites import load_suite
 
 
 def test_design_json_reports_thesis_values(capsys):
@@ -175,3 +184,96 @@ def test_gate_on_a_report_of_another_suite_says_suite_mismatch(tmp_path, capsys)
     assert main(["gate", "--report", str(tmp_path / "other.json"), "--baseline", str(base)]) == 2
     out = capsys.readouterr().out
     assert "suite mismatch" in out and "'quick'" in out and "regressed" not in out
+
+
+@pytest.fixture
+def evaluation(tmp_path):
+    """Start ``evaluate --workers 2`` in a process of its own and return it once its first
+    episode is recorded; the process is killed at teardown if it still runs."""
+    suite = tmp_path / "s.yaml"
+    suite.write_text(
+        "name: s\nseeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]\nscenarios:\n  - name: lab\n"
+        "    env_id: wheelchair_gym/DDMRTrack-v0\n"
+        "    env: {backend: analytic, episode_length: 4.0}\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    argv = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--workers", "2"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wheelchair_gym.cli", *argv, "--out", str(tmp_path / "out")],
+        cwd=root,
+        env={**os.environ, "PYTHONPATH": str(root)},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not list(tmp_path.glob("out/episodes/2tsm/lab/seed*.json")):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
+            time.sleep(0.05)
+        yield proc
+    finally:
+        proc.kill()
+        proc.wait()
+        proc.stdout.close()
+
+
+def _workers_of(pid):
+    """The pool workers of process ``pid`` (Linux /proc)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        try:
+            ppid = (entry / "stat").read_text().rsplit(")", 1)[1].split()[1]
+            cmdline = (entry / "cmdline").read_bytes()
+        except (OSError, IndexError):
+            continue
+        if ppid == str(pid) and b"spawn_main" in cmdline:
+            found.append(int(entry.name))
+    return found
+
+
+def _running(pid):
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_ctrl_c_stops_the_pool_at_once_keeps_what_finished_and_says_how_to_resume(
+    evaluation, tmp_path
+):
+    workers = _workers_of(evaluation.pid)
+    evaluation.send_signal(signal.SIGINT)
+    start = time.monotonic()
+    output = evaluation.communicate(timeout=30)[0]
+    assert time.monotonic() - start < 5  # before: every queued episode ran first
+    assert evaluation.returncode == 130, output
+    assert "interrupted after" in output and "run the same command again to resume" in output
+    recorded = sorted(tmp_path.glob("out/episodes/2tsm/lab/seed*.json"))
+    assert 1 <= len(recorded) < 12 and not (tmp_path / "out/report.json").exists()
+    assert len(workers) == 2 and not any(_running(w) for w in workers)
+    suite = load_suite(tmp_path / "s.yaml")
+    for path in recorded:
+        task = runner.Task(suite.scenarios[0], resolve_policy("2tsm"), int(path.stem[4:]))
+        assert runner._load_done(task, tmp_path / "out", task.fingerprint()) is not None
+
+
+def test_a_second_ctrl_c_does_not_hang(evaluation):
+    evaluation.send_signal(signal.SIGINT)
+    time.sleep(0.05)
+    evaluation.send_signal(signal.SIGINT)
+    start = time.monotonic()
+    output = evaluation.communicate(timeout=30)[0]
+    assert time.monotonic() - start < 5
+    assert evaluation.returncode in (130, -signal.SIGINT), output  # 130 or dead by SIGINT
+
+
+def test_workers_die_with_a_killed_parent(evaluation):
+    workers = _workers_of(evaluation.pid)
+    assert len(workers) == 2
+    evaluation.kill()
+    evaluation.wait()
+    deadline = time.monotonic() + 5  # before: they ran on through the queue for a minute
+    while any(_running(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(_running(w) for w in workers)

@@ -194,11 +194,17 @@ def _agents_dir() -> Path | None:
 def _run_evaluation(args, console: Console, policies) -> int:
     from wheelchair_gym.evaluation.pipeline import evaluate
     from wheelchair_gym.evaluation.report import results_table
+    from wheelchair_gym.evaluation.runner import Interrupted
     from wheelchair_gym.evaluation.suites import load_suite
 
     metrics = _table_metrics(args)  # bad arguments fail before the first episode
     suite = load_suite(args.suite)
-    out = evaluate(suite, policies, Path(args.out), workers=args.workers, progress=True)
+    try:
+        out = evaluate(suite, policies, Path(args.out), workers=args.workers, progress=True)
+    except KeyboardInterrupt as exc:
+        console.print(escape(str(exc) if isinstance(exc, Interrupted) else "interrupted"))
+        console.print("run the same command again to resume")
+        return 130
     console.print(results_table(out.report, metrics))
     console.print(escape(f"report: {out.report_json}  (CSV {out.report_csv})"))
     console.print(escape(f"HTML page with the figures: {out.html}"))

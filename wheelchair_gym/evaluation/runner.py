@@ -6,7 +6,8 @@ written at once (result JSON and record .npz, atomically) under ``out_dir/episod
 that is interrupted and started again skips what it already has. An episode file is reused only
 when its fingerprint matches: the same scenario settings, policy (an SB3 model's file contents
 and its VecNormalize statistics, or a callable's module source, included), seed and package
-version; anything else runs again.
+version; anything else runs again. An interrupt (Ctrl-C) ends the pool at once and raises
+:class:`Interrupted`; workers also end by themselves when the parent process is gone.
 Each episode file also records the git revision that ran it, and :func:`episode_revisions`
 collects them for the report, so a run resumed across code changes says so. The result JSON
 carries a checksum over itself and the record's bytes; an episode whose files fail it (edited,
@@ -19,7 +20,11 @@ import hashlib
 import json
 import logging
 import multiprocessing
-from collections.abc import Callable, Iterable, Sequence
+import os
+import signal
+import threading
+import time
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -41,6 +46,19 @@ INFO_KEYS = {"margin": "stability_margin"}
 """Record signal -> env ``info`` key, where the names differ."""
 
 log = logging.getLogger(__name__)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A suite run stopped by an interrupt; the episodes that finished are recorded, so running it
+    again resumes."""
+
+    def __init__(self, recorded: int, total: int, out_dir: Path):
+        super().__init__(
+            f"interrupted after {recorded} of {total} episodes; those are recorded under "
+            f"{Path(out_dir) / 'episodes'}"
+        )
+        self.recorded = recorded
+        self.total = total
 
 
 @dataclass(frozen=True, eq=False)
@@ -232,25 +250,68 @@ def run_suite(
     with Progress(disable=not progress, transient=True) as bar:
         job = bar.add_task(f"{suite.name}: {len(done)} done before", total=len(tasks))
         bar.advance(job, len(done))
-        for task, result in _execute(todo, out_dir, workers, prints, git_revision()):
+
+        def finished(task: Task, result: EpisodeResult) -> None:
             results[task.key] = result
             bar.advance(job)
+
+        try:
+            _execute(todo, out_dir, workers, prints, git_revision(), finished)
+        except KeyboardInterrupt:
+            raise Interrupted(len(results), len(tasks), out_dir) from None
     return sorted(results.values(), key=lambda r: (r.controller, r.scenario, r.seed))
 
 
 def _execute(
-    todo: list[Task], out_dir: Path, workers: int, prints: dict, revision: str | None
-) -> Iterable[tuple[Task, EpisodeResult]]:
+    todo: list[Task],
+    out_dir: Path,
+    workers: int,
+    prints: dict,
+    revision: str | None,
+    finished: Callable[[Task, EpisodeResult], None],
+) -> None:
     if workers == 1 or len(todo) <= 1:
         for task in todo:
-            yield task, _run_and_save(task, out_dir, prints[task.key], revision)
+            finished(task, _run_and_save(task, out_dir, prints[task.key], revision))
         return
     # spawn, not fork: workers start clean of the parent's PyBullet clients and torch threads
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_worker_init, initargs=(os.getpid(),)
+    )
+    try:
         futures = {
             pool.submit(_run_and_save, task, out_dir, prints[task.key], revision): task
             for task in todo
         }
         for future in as_completed(futures):
-            yield futures[future], future.result()
+            finished(futures[future], future.result())
+    except BaseException:  # an interrupt or a failed episode: stop now, not after the queue
+        _stop(pool)
+        raise
+    pool.shutdown()
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """End the workers at once (their running episodes are lost; finished ones are on disk) and
+    drop the queued episodes. ProcessPoolExecutor has no public way to end its workers before
+    Python 3.14, hence ``_processes``."""
+    processes = list(pool._processes.values())
+    for process in processes:
+        process.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.join(timeout=5)
+
+
+def _worker_init(parent: int) -> None:
+    """Leave interrupts to the parent, which stops the pool, and end this worker as soon as the
+    parent is gone (killed before it could stop the pool)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+
+
+def _exit_with_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.2)
+    os._exit(1)
