@@ -1,10 +1,20 @@
 """The wheelchair-gym command: design and reproduce thesis."""
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from wheelchair_gym.cli import main
+from wheelchair_gym.evaluation import runner
+from wheelchair_gym.evaluation.policies import resolve_policy
+from wheelchair_gym.evaluation.suites import load_suite
 
 
 def test_design_json_reports_thesis_values(capsys):
@@ -142,3 +152,143 @@ def test_sim2sim_runs_the_plant_asked_for(tmp_path, plant, capsys):
     assert f"{plant} plant" in printed
     stated = "iae_ratio v and w within" if plant == "real" else "max_gap v 0.01"
     assert f"tolerance for 2TSM: {stated}" in printed
+
+
+TINY_SUITE = (
+    "name: s\nscenarios:\n  - name: lab\n    env_id: wheelchair_gym/DDMRTrack-v0\n"
+    "    env: {backend: analytic, episode_length: 0.5}\n"
+)
+
+
+def nan_action(obs):
+    """A callable policy whose actions are not finite."""
+    return np.array([np.nan, 0.0], dtype=np.float32)
+
+
+def test_evaluate_refuses_bad_arguments_and_an_unwritable_out_before_any_episode(tmp_path, capsys):
+    suite = tmp_path / "s.yaml"
+    suite.write_text(TINY_SUITE)
+    out = tmp_path / "out"
+    base = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--workers", "2"]
+    assert main([*base, "--out", str(out), "--metrics", "iae_vv"]) == 2
+    assert "unknown metric(s) ['iae_vv']" in capsys.readouterr().out
+    assert not out.exists()
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    assert main([*base, "--out", str(blocker / "out")]) == 2
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"output folder {blocker / 'out'} is not writable" in text
+    assert main([*base, "--out", str(blocker)]) == 2
+    assert "is not writable" in capsys.readouterr().out
+
+
+def test_error_text_keeps_its_square_brackets(tmp_path, capsys):
+    suite = tmp_path / "s.yaml"
+    suite.write_text(TINY_SUITE)
+    policy = "tests.test_cli:nan_action"
+    argv = ["evaluate", "--controller", policy, "--suite", str(suite), "--out", str(tmp_path)]
+    assert main(argv) == 2
+    assert "action must be finite, got [[nan, 0.0]];" in " ".join(capsys.readouterr().out.split())
+
+
+def test_gate_on_a_report_of_another_suite_says_suite_mismatch(tmp_path, capsys):
+    base = _write_report(tmp_path / "base.json", 1.0)
+    other = json.loads(_write_report(tmp_path / "other.json", 1.0).read_text())
+    other["suite"] = "quick"
+    (tmp_path / "other.json").write_text(json.dumps(other))
+    assert main(["gate", "--report", str(tmp_path / "other.json"), "--baseline", str(base)]) == 2
+    out = capsys.readouterr().out
+    assert "suite mismatch" in out and "'quick'" in out and "regressed" not in out
+
+
+@pytest.fixture
+def evaluation(tmp_path):
+    """Start ``evaluate --workers 2`` in a process of its own and return it once its first
+    episode is recorded; the process is killed at teardown if it still runs."""
+    suite = tmp_path / "s.yaml"
+    suite.write_text(
+        "name: s\nseeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]\nscenarios:\n  - name: lab\n"
+        "    env_id: wheelchair_gym/DDMRTrack-v0\n"
+        "    env: {backend: analytic, episode_length: 4.0}\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    argv = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--workers", "2"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wheelchair_gym.cli", *argv, "--out", str(tmp_path / "out")],
+        cwd=root,
+        env={**os.environ, "PYTHONPATH": str(root)},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while not list(tmp_path.glob("out/episodes/2tsm/lab/seed*.json")):
+            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
+            time.sleep(0.05)
+        yield proc
+    finally:
+        proc.kill()
+        proc.wait()
+        proc.stdout.close()
+
+
+def _workers_of(pid):
+    """The pool workers of process ``pid`` (Linux /proc)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        try:
+            ppid = (entry / "stat").read_text().rsplit(")", 1)[1].split()[1]
+            cmdline = (entry / "cmdline").read_bytes()
+        except (OSError, IndexError):
+            continue
+        if ppid == str(pid) and b"spawn_main" in cmdline:
+            found.append(int(entry.name))
+    return found
+
+
+def _running(pid):
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_ctrl_c_stops_the_pool_at_once_keeps_what_finished_and_says_how_to_resume(
+    evaluation, tmp_path
+):
+    workers = _workers_of(evaluation.pid)
+    evaluation.send_signal(signal.SIGINT)
+    start = time.monotonic()
+    output = evaluation.communicate(timeout=30)[0]
+    assert time.monotonic() - start < 5  # before: every queued episode ran first
+    assert evaluation.returncode == 130, output
+    assert "interrupted after" in output and "run the same command again to resume" in output
+    recorded = sorted(tmp_path.glob("out/episodes/2tsm/lab/seed*.json"))
+    assert 1 <= len(recorded) < 12 and not (tmp_path / "out/report.json").exists()
+    assert len(workers) == 2 and not any(_running(w) for w in workers)
+    suite = load_suite(tmp_path / "s.yaml")
+    for path in recorded:
+        task = runner.Task(suite.scenarios[0], resolve_policy("2tsm"), int(path.stem[4:]))
+        assert runner._load_done(task, tmp_path / "out", task.fingerprint()) is not None
+
+
+def test_a_second_ctrl_c_does_not_hang(evaluation):
+    evaluation.send_signal(signal.SIGINT)
+    time.sleep(0.05)
+    evaluation.send_signal(signal.SIGINT)
+    start = time.monotonic()
+    output = evaluation.communicate(timeout=30)[0]
+    assert time.monotonic() - start < 5
+    assert evaluation.returncode in (130, -signal.SIGINT), output  # 130 or dead by SIGINT
+
+
+def test_workers_die_with_a_killed_parent(evaluation):
+    workers = _workers_of(evaluation.pid)
+    assert len(workers) == 2
+    evaluation.kill()
+    evaluation.wait()
+    deadline = time.monotonic() + 5  # before: they ran on through the queue for a minute
+    while any(_running(w) for w in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(_running(w) for w in workers)

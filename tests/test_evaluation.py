@@ -1,6 +1,8 @@
 """The evaluator end to end: runner (serial == parallel, resume), policies, reports, HTML, gate."""
 
 import json
+import sys
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -10,9 +12,10 @@ from wheelchair_gym.evaluation import runner
 from wheelchair_gym.evaluation.gate import regressions
 from wheelchair_gym.evaluation.metrics import METRIC_NAMES
 from wheelchair_gym.evaluation.pipeline import evaluate
-from wheelchair_gym.evaluation.policies import resolve_policy
+from wheelchair_gym.evaluation.policies import resolve_policies, resolve_policy
+from wheelchair_gym.evaluation.records import EpisodeRecord
 from wheelchair_gym.evaluation.report import load_report
-from wheelchair_gym.evaluation.suites import parse_suite
+from wheelchair_gym.evaluation.suites import Scenario, Suite, parse_suite
 
 TINY = """
 name: tiny
@@ -191,3 +194,107 @@ def test_resume_reruns_an_episode_whose_scenario_changed(suite, tmp_path, monkey
     second = runner.run_suite(edited, policies, tmp_path, progress=False)
     assert calls == ["lab-left"]  # the unchanged PyBullet scenario was reused
     assert first[1].metrics != second[1].metrics
+
+
+@pytest.fixture(scope="module")
+def two_agents(tmp_path_factory):
+    """Two untrained PPO models saved as ``runs/a/agent.zip`` and ``runs/b/agent.zip``, as two
+    ``train`` runs leave them."""
+    from stable_baselines3 import PPO
+
+    root = tmp_path_factory.mktemp("runs")
+    env = gym.make("wheelchair_gym/DDMRTrack-v0", backend="analytic", episode_length=1.0)
+    paths = []
+    for seed, name in enumerate("ab"):
+        path = root / name / "agent.zip"
+        path.parent.mkdir()
+        PPO("MlpPolicy", env, n_steps=64, batch_size=64, seed=seed, device="cpu").save(path)
+        paths.append(str(path))
+    return paths
+
+
+def test_models_of_the_same_file_name_get_labels_and_episodes_of_their_own(
+    suite, tmp_path, two_agents
+):
+    policies = resolve_policies(two_agents)
+    assert [p.label for p in policies] == ["a/agent", "b/agent"]
+    lab = Suite("lab", suite.scenarios[:1])
+    out = evaluate(lab, policies, tmp_path, progress=False, figures=False)
+    rows = out.report["results"]
+    assert sorted({r["controller"] for r in rows}) == ["a/agent", "b/agent"] and len(rows) == 4
+    by_label = {r["controller"]: r["metrics"]["peak_torque"] for r in rows if r["seed"] == 0}
+    assert by_label["a/agent"] != by_label["b/agent"]  # two models, two results
+    assert len(list(tmp_path.glob("episodes/*/lab-left/seed*.json"))) == 4
+
+
+def test_a_policy_twice_or_a_label_unfit_for_a_folder_is_refused_before_any_work(
+    suite, tmp_path, two_agents
+):
+    with pytest.raises(ValueError, match="given more than once"):
+        runner.run_suite(suite, resolve_policies([two_agents[0]] * 2), tmp_path, progress=False)
+    bad = tmp_path / "my agent.zip"
+    bad.write_bytes(Path(two_agents[0]).read_bytes())
+    with pytest.raises(ValueError, match="label 'my agent' is not usable as a folder name"):
+        runner.run_suite(suite, resolve_policies([str(bad)]), tmp_path, progress=False)
+    outside = Scenario("../x", "wheelchair_gym/DDMRTrack-v0", {"backend": "analytic"})
+    with pytest.raises(ValueError, match="scenario name '../x' is not usable"):
+        runner.run_suite(Suite("s", (outside,)), [resolve_policy("pid")], tmp_path, progress=False)
+    assert not (tmp_path / "episodes").exists() and not (tmp_path.parent / "x").exists()
+
+
+def test_corrupt_or_unverifiable_episode_files_are_run_again_with_a_warning(
+    tmp_path, monkeypatch, caplog
+):
+    three = parse_suite(TINY.replace("seeds: [0, 1]", "seeds: [0, 1, 2, 3]"), "three")
+    three = Suite("three", three.scenarios[:1])
+    policies = [resolve_policy("2tsm")]
+    first = runner.run_suite(three, policies, tmp_path, progress=False)
+    folder = tmp_path / "episodes/2tsm/lab-left"
+    edited = json.loads((folder / "seed0.json").read_text())
+    edited["metrics"]["iae_v"] = float("nan")
+    (folder / "seed0.json").write_text(json.dumps(edited))
+    npz = (folder / "seed1.npz").read_bytes()
+    (folder / "seed1.npz").write_bytes(npz[: len(npz) // 2])
+    old = json.loads((folder / "seed2.json").read_text())
+    del old["checksum"], old["record_sha256"]
+    (folder / "seed2.json").write_text(json.dumps(old))
+    calls = []
+    original = runner.run_episode
+    monkeypatch.setattr(
+        runner, "run_episode", lambda sc, p, s: (calls.append(s), original(sc, p, s))[1]
+    )
+    with caplog.at_level("WARNING", logger=runner.__name__):
+        again = runner.run_suite(three, policies, tmp_path, progress=False)
+    assert sorted(calls) == [0, 1, 2]  # seed 3 verified and reused
+    assert [r.to_dict() for r in again] == [r.to_dict() for r in first]
+    messages = "\n".join(caplog.messages)
+    assert f"{folder / 'seed0.json'} does not match its checksum" in messages
+    assert f"{folder / 'seed1.npz'} does not match the checksum" in messages
+    assert f"{folder / 'seed2.json'} has no checksum" in messages
+    assert messages.count("running the episode again") == 3
+    (folder / "seed1.npz").write_bytes(npz[: len(npz) // 2])
+    with pytest.raises(ValueError, match="not a readable episode record"):
+        EpisodeRecord.load(folder / "seed1.npz")
+
+
+def test_an_edited_callable_policy_runs_again(suite, tmp_path, monkeypatch):
+    module = tmp_path / "edited_policy.py"
+    module.write_text("import numpy as np\n\ndef act(obs):\n    return np.zeros(2, np.float32)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    lab = Suite("lab", suite.scenarios[:1])
+    policies = [resolve_policy("edited_policy:act")]
+    first = runner.run_suite(lab, policies, tmp_path / "out", progress=False)
+    module.write_text(module.read_text().replace("np.zeros(2, np.float32)", "np.full(2, 0.25)"))
+    monkeypatch.delitem(sys.modules, "edited_policy")  # as a new process would import it
+    calls = []
+    original = runner.run_episode
+    monkeypatch.setattr(
+        runner, "run_episode", lambda sc, p, s: (calls.append(s), original(sc, p, s))[1]
+    )
+    second = runner.run_suite(lab, policies, tmp_path / "out", progress=False)
+    assert calls == [0, 1]
+    assert [r.metrics["peak_torque"] for r in first] == [0.0, 0.0]
+    assert all(r.metrics["peak_torque"] > 0 for r in second)
+    calls.clear()
+    runner.run_suite(lab, policies, tmp_path / "out", progress=False)
+    assert calls == []  # unchanged since: reused

@@ -25,6 +25,7 @@ from importlib import resources
 from pathlib import Path
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from wheelchair_gym import __version__
@@ -208,13 +209,20 @@ def _agents_dir() -> Path:
 def _run_evaluation(args, console: Console, policies) -> int:
     from wheelchair_gym.evaluation.pipeline import evaluate
     from wheelchair_gym.evaluation.report import results_table
+    from wheelchair_gym.evaluation.runner import Interrupted
     from wheelchair_gym.evaluation.suites import load_suite
 
+    metrics = _table_metrics(args)  # bad arguments fail before the first episode
     suite = load_suite(args.suite)
-    out = evaluate(suite, policies, Path(args.out), workers=args.workers, progress=True)
-    console.print(results_table(out.report, _table_metrics(args)))
-    console.print(f"report: {out.report_json}  (CSV {out.report_csv})")
-    console.print(f"HTML page with the figures: {out.html}")
+    try:
+        out = evaluate(suite, policies, Path(args.out), workers=args.workers, progress=True)
+    except KeyboardInterrupt as exc:
+        console.print(escape(str(exc) if isinstance(exc, Interrupted) else "interrupted"))
+        console.print("run the same command again to resume")
+        return 130
+    console.print(results_table(out.report, metrics))
+    console.print(escape(f"report: {out.report_json}  (CSV {out.report_csv})"))
+    console.print(escape(f"HTML page with the figures: {out.html}"))
     return 0
 
 
@@ -230,28 +238,28 @@ def _table_metrics(args) -> tuple[str, ...]:
 
 
 def cmd_evaluate(args: argparse.Namespace, console: Console) -> int:
-    from wheelchair_gym.evaluation.policies import resolve_policy
+    from wheelchair_gym.evaluation.policies import resolve_policies
 
-    return _run_evaluation(args, console, [resolve_policy(c) for c in args.controller])
+    return _run_evaluation(args, console, resolve_policies(args.controller))
 
 
 def cmd_compare(args: argparse.Namespace, console: Console) -> int:
     from wheelchair_gym.control.factory import CONTROLLER_NAMES
-    from wheelchair_gym.evaluation.policies import resolve_policy
+    from wheelchair_gym.evaluation.policies import resolve_policies
 
-    policies = [resolve_policy(c) for c in CONTROLLER_NAMES]
+    policies = list(CONTROLLER_NAMES)
     agents = Path(args.agents) if args.agents else _agents_dir()
     if not agents.is_dir():
         raise ValueError(f"--agents {agents} is not a folder of model .zip files")
     zips = sorted(agents.glob("*.zip"))
     if not zips:
         console.print(
-            f"[yellow]warning:[/yellow] no agents (*.zip) in {agents}; scoring the built-in "
-            "controllers only",
+            f"[yellow]warning:[/yellow] no agents (*.zip) in {escape(str(agents))}; scoring the "
+            "built-in controllers only",
             soft_wrap=True,
         )
-    policies += [resolve_policy(str(z)) for z in zips]
-    return _run_evaluation(args, console, policies)
+    policies += [str(z) for z in zips]
+    return _run_evaluation(args, console, resolve_policies(policies))
 
 
 def cmd_gate(args: argparse.Namespace, console: Console) -> int:
@@ -264,12 +272,14 @@ def cmd_gate(args: argparse.Namespace, console: Console) -> int:
     if found:
         console.print(
             f"[red]gate failed:[/red] {len(found)} metric(s) regressed beyond "
-            f"{args.tolerance:.0%} of {args.baseline}:"
+            f"{args.tolerance:.0%} of {escape(args.baseline)}:"
         )
         for r in found:
-            console.print(f"  - {r.describe()}", soft_wrap=True)
+            console.print(f"  - {escape(r.describe())}", soft_wrap=True)
         return 1
-    console.print(f"gate passed: {args.report} is within {args.tolerance:.0%} of {args.baseline}")
+    console.print(
+        escape(f"gate passed: {args.report} is within {args.tolerance:.0%} of {args.baseline}")
+    )
     return 0
 
 
@@ -417,7 +427,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args, console)
     except ValueError as exc:
-        console.print(f"[red]error:[/red] {exc}")
+        console.print(f"[red]error:[/red] {escape(str(exc))}")
         return 2
 
 

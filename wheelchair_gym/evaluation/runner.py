@@ -5,17 +5,26 @@ process pool (``workers``); results are identical to a serial run. Each finished
 written at once (result JSON and record .npz, atomically) under ``out_dir/episodes``, so a run
 that is interrupted and started again skips what it already has. An episode file is reused only
 when its fingerprint matches: the same scenario settings, policy (an SB3 model's file contents
-and its VecNormalize statistics included), seed and package version; anything else runs again.
+and its VecNormalize statistics, or a callable's module source, included), seed and package
+version; anything else runs again. An interrupt (Ctrl-C) ends the pool at once and raises
+:class:`Interrupted`; workers also end by themselves when the parent process is gone.
 Each episode file also records the git revision that ran it, and :func:`episode_revisions`
-collects them for the report, so a run resumed across code changes says so.
+collects them for the report, so a run resumed across code changes says so. The result JSON
+carries a checksum over itself and the record's bytes; an episode whose files fail it (edited,
+truncated, or written before there were checksums) is run again, with a warning naming the file.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import multiprocessing
-from collections.abc import Callable, Iterable, Sequence
+import os
+import signal
+import threading
+import time
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -26,15 +35,30 @@ from rich.progress import Progress
 
 from wheelchair_gym import __version__  # (the import registers the env ids in workers)
 from wheelchair_gym.evaluation.metrics import episode_metrics
-from wheelchair_gym.evaluation.policies import PolicySpec, make_actor
+from wheelchair_gym.evaluation.policies import PolicySpec, check_policies, make_actor
 from wheelchair_gym.evaluation.records import SIGNALS, EpisodeRecord, EpisodeResult
 from wheelchair_gym.evaluation.report import git_revision
 from wheelchair_gym.evaluation.rollout import rollout
 from wheelchair_gym.evaluation.suites import Scenario, Suite
-from wheelchair_gym.io import write_json_atomic
+from wheelchair_gym.io import check_name, check_writable, write_json_atomic
 
 INFO_KEYS = {"margin": "stability_margin"}
 """Record signal -> env ``info`` key, where the names differ."""
+
+log = logging.getLogger(__name__)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A suite run stopped by an interrupt; the episodes that finished are recorded, so running it
+    again resumes."""
+
+    def __init__(self, recorded: int, total: int, out_dir: Path):
+        super().__init__(
+            f"interrupted after {recorded} of {total} episodes; those are recorded under "
+            f"{Path(out_dir) / 'episodes'}"
+        )
+        self.recorded = recorded
+        self.total = total
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,12 +74,9 @@ class Task:
     def fingerprint(self) -> str:
         """Hash of everything the episode's outcome depends on (see the module docstring)."""
         policy = asdict(self.policy)
-        if self.policy.kind == "sb3":  # the model and the normalisation statistics beside it
-            model = Path(self.policy.target)
-            stats = model.with_name(model.stem + "_vecnormalize.pkl")
-            policy["sha256"] = [
-                hashlib.sha256(f.read_bytes()).hexdigest() for f in (model, stats) if f.exists()
-            ]
+        files = [f for f in self.policy.files() if f.is_file()]
+        if files:  # a model and its statistics, or a callable's module: their contents count
+            policy["sha256"] = [_sha256(f) for f in files]
         payload = {
             "env_id": self.scenario.env_id,
             "env_kwargs": self.scenario.env_kwargs,
@@ -67,8 +88,7 @@ class Task:
 
     def stem(self, out_dir: Path) -> Path:
         """Where this episode's files live (without suffix)."""
-        label = self.policy.label.replace("/", "_").replace(":", "_")
-        return out_dir / "episodes" / label / self.scenario.name / f"seed{self.seed}"
+        return out_dir / "episodes" / self.policy.folder / self.scenario.name / f"seed{self.seed}"
 
 
 def make_env(scenario: Scenario, policy: PolicySpec, **overrides) -> gym.Env:
@@ -126,12 +146,27 @@ def run_episode(
         env.close()
 
 
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _checksum(row: dict) -> str:
+    """sha256 of a result row without its ``checksum`` (the record's hash is in the row)."""
+    body = {k: v for k, v in row.items() if k != "checksum"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
 def _run_and_save(task: Task, out_dir: Path, fingerprint: str, revision: str | None):
     result, record = run_episode(task.scenario, task.policy, task.seed)
     stem = task.stem(out_dir)
-    record.save(stem.with_suffix(".npz"))
-    row = {**result.to_dict(), "fingerprint": fingerprint, "git_revision": revision}
-    write_json_atomic(stem.with_suffix(".json"), row)
+    npz = record.save(stem.with_suffix(".npz"))
+    row = {
+        **result.to_dict(),
+        "fingerprint": fingerprint,
+        "git_revision": revision,
+        "record_sha256": _sha256(npz),
+    }
+    write_json_atomic(stem.with_suffix(".json"), {**row, "checksum": _checksum(row)})
     return result
 
 
@@ -145,17 +180,35 @@ def episode_revisions(tasks: Sequence[Task], out_dir: Path) -> list[str | None]:
 
 
 def _load_done(task: Task, out_dir: Path, fingerprint: str) -> EpisodeResult | None:
-    """The recorded result of ``task``, or None when it must run (missing, unreadable, stale)."""
-    path = task.stem(out_dir).with_suffix(".json")
-    if not path.exists() or not task.stem(out_dir).with_suffix(".npz").exists():
+    """The recorded result of ``task``, or None when it must run: missing, stale (another
+    fingerprint) or failing its checksum (then with a warning naming the file)."""
+    path, npz = (task.stem(out_dir).with_suffix(s) for s in (".json", ".npz"))
+    if not path.exists():
         return None
     try:
         row = json.loads(path.read_text())
-        if row.get("fingerprint") != fingerprint:
-            return None
-        return EpisodeResult.from_dict(row)
-    except (OSError, ValueError, AttributeError):
+    except (OSError, ValueError) as exc:
+        return _rerun(f"{path} is unreadable ({exc})")
+    if not isinstance(row, dict):
+        return _rerun(f"{path} does not hold a result row")
+    if row.get("fingerprint") != fingerprint:
         return None
+    if "checksum" not in row:
+        return _rerun(f"{path} has no checksum (an older version wrote it), so it is unverified")
+    if row["checksum"] != _checksum(row):
+        return _rerun(f"{path} does not match its checksum (edited or corrupt)")
+    if not npz.exists():
+        return _rerun(f"{npz} is missing")
+    if _sha256(npz) != row.get("record_sha256"):
+        return _rerun(f"{npz} does not match the checksum in {path.name} (truncated or edited)")
+    try:
+        return EpisodeResult.from_dict(row)
+    except ValueError as exc:
+        return _rerun(f"{path}: {exc}")
+
+
+def _rerun(problem: str) -> None:
+    log.warning("%s; running the episode again", problem)
 
 
 def tasks_for(suite: Suite, policies: Sequence[PolicySpec]) -> list[Task]:
@@ -180,10 +233,13 @@ def run_suite(
     """Run every policy on every scenario and seed; resume what ``out_dir`` already holds."""
     if not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    check_policies(policies)
+    check_writable(out_dir)
     tasks = tasks_for(suite, policies)
     checked = set()
     for task in tasks:
         if (task.policy.label, task.scenario.name) not in checked:
+            check_name(task.scenario.name, "scenario name")
             check_policy(task.scenario, task.policy)
             checked.add((task.policy.label, task.scenario.name))
     out_dir = Path(out_dir)
@@ -194,25 +250,68 @@ def run_suite(
     with Progress(disable=not progress, transient=True) as bar:
         job = bar.add_task(f"{suite.name}: {len(done)} done before", total=len(tasks))
         bar.advance(job, len(done))
-        for task, result in _execute(todo, out_dir, workers, prints, git_revision()):
+
+        def finished(task: Task, result: EpisodeResult) -> None:
             results[task.key] = result
             bar.advance(job)
+
+        try:
+            _execute(todo, out_dir, workers, prints, git_revision(), finished)
+        except KeyboardInterrupt:
+            raise Interrupted(len(results), len(tasks), out_dir) from None
     return sorted(results.values(), key=lambda r: (r.controller, r.scenario, r.seed))
 
 
 def _execute(
-    todo: list[Task], out_dir: Path, workers: int, prints: dict, revision: str | None
-) -> Iterable[tuple[Task, EpisodeResult]]:
+    todo: list[Task],
+    out_dir: Path,
+    workers: int,
+    prints: dict,
+    revision: str | None,
+    finished: Callable[[Task, EpisodeResult], None],
+) -> None:
     if workers == 1 or len(todo) <= 1:
         for task in todo:
-            yield task, _run_and_save(task, out_dir, prints[task.key], revision)
+            finished(task, _run_and_save(task, out_dir, prints[task.key], revision))
         return
     # spawn, not fork: workers start clean of the parent's PyBullet clients and torch threads
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_worker_init, initargs=(os.getpid(),)
+    )
+    try:
         futures = {
             pool.submit(_run_and_save, task, out_dir, prints[task.key], revision): task
             for task in todo
         }
         for future in as_completed(futures):
-            yield futures[future], future.result()
+            finished(futures[future], future.result())
+    except BaseException:  # an interrupt or a failed episode: stop now, not after the queue
+        _stop(pool)
+        raise
+    pool.shutdown()
+
+
+def _stop(pool: ProcessPoolExecutor) -> None:
+    """End the workers at once (their running episodes are lost; finished ones are on disk) and
+    drop the queued episodes. ProcessPoolExecutor has no public way to end its workers before
+    Python 3.14, hence ``_processes``."""
+    processes = list(pool._processes.values())
+    for process in processes:
+        process.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.join(timeout=5)
+
+
+def _worker_init(parent: int) -> None:
+    """Leave interrupts to the parent, which stops the pool, and end this worker as soon as the
+    parent is gone (killed before it could stop the pool)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+
+
+def _exit_with_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.2)
+    os._exit(1)

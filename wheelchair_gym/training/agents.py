@@ -6,7 +6,7 @@ criterion, :func:`wheelchair_gym.training.callbacks.best_key`) is copied to
 ``<dest>/<name>.zip``, ``<name>_vecnormalize.pkl`` and ``<name>.json`` (the sidecar gains the
 run folder, the seeds trained and the final evaluation)::
 
-    python -m wheelchair_gym.training.agents runs/training training/agents
+    python -m wheelchair_gym.training.agents runs/training wheelchair_gym/agents
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ def publish_best(runs_root: Path, dest: Path) -> list[Path]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m wheelchair_gym.training.agents")
     parser.add_argument("runs", help="folder of run folders <agent>_s<seed>")
-    parser.add_argument("dest", help="where the agents go, e.g. training/agents")
+    parser.add_argument("dest", help="where the agents go, e.g. wheelchair_gym/agents")
     args = parser.parse_args(argv)
     for path in publish_best(Path(args.runs), Path(args.dest)):
         print(path)
