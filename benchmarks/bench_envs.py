@@ -196,6 +196,7 @@ def bench_vector(n: int, physics_rate: float) -> dict:
         VECTOR_ID,
         num_envs=n,
         vectorization_mode="vector_entry_point",
+        backend="analytic",
         physics_rate=physics_rate,
         **ENV_KWARGS,
     )

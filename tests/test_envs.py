@@ -148,6 +148,7 @@ def test_vector_env_batches_the_single_env():
         "wheelchair_gym/WheelchairTrack-v0",
         num_envs=3,
         vectorization_mode="vector_entry_point",
+        backend="analytic",
         **kw,
     )
     single = gym.make("wheelchair_gym/WheelchairTrack-v0", backend="analytic", **kw)
@@ -168,6 +169,7 @@ def test_vector_env_autoresets_next_step():
         "wheelchair_gym/DDMRTrack-v0",
         num_envs=2,
         vectorization_mode="vector_entry_point",
+        backend="analytic",
         episode_length=0.05,
     )
     vec.reset(seed=0)

@@ -31,6 +31,9 @@ from scipy.interpolate import BSpline, make_interp_spline
 
 from wheelchair_gym.validation import finite, positive, positive_int
 
+MAX_SPEED = 10.0
+"""m/s; a reference cruise speed above this is a unit error."""
+
 __all__ = [
     "TRAJECTORY_NAMES",
     "Circle",
@@ -247,6 +250,11 @@ class _ParametricTrajectory(Trajectory):
 
     def _setup(self, speed: float, ramp_time: float, duration: float | None, laps: int) -> None:
         """Tabulate the heading, then fix the time law; ``duration=None`` means ``laps`` laps."""
+        if speed > MAX_SPEED:
+            raise ValueError(
+                f"speed {speed!r} m/s is beyond {MAX_SPEED} m/s, faster than any robot here "
+                "(a wheelchair tops out near 3 m/s); give it in m/s"
+            )
         u_end, period = self._span()
         n = self._GRID
         while True:

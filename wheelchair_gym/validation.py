@@ -7,9 +7,18 @@ from __future__ import annotations
 import math
 import numbers
 
+from numpy import bool_ as np_bool
+
 
 def _real(value: object) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
+
+
+def flag(name: str, value: object) -> bool:
+    """``value`` as a bool: True or False (numpy's bools too), not a number or a string."""
+    if not isinstance(value, (bool, np_bool)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
 
 
 def choice(name: str, value: object, allowed: tuple) -> None:

@@ -13,6 +13,10 @@ import math
 from dataclasses import dataclass
 
 GRAVITY = 9.81
+MAX_PAYLOAD_RATIO = 10.0
+"""A payload heavier than this many times the robot's own mass is a unit error."""
+MAX_PAYLOAD_HEIGHT = 3.0
+"""m; the highest payload CoG above the floor."""
 
 
 @dataclass(frozen=True)
@@ -98,8 +102,27 @@ class RobotParams:
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"RobotParams.{name} must be finite and > 0, got {value!r}")
 
+    @property
+    def own_mass(self) -> float:
+        """kg, the robot without payload: chassis and drive wheels."""
+        return self.chassis_mass + 2 * self.wheel_mass
+
     def check_payload(self, payload: Payload) -> None:
-        """Raise ValueError if ``payload`` does not fit on this robot."""
+        """Raise ValueError if ``payload`` does not fit on this robot: its CoG on the seat or
+        deck, its mass at most :data:`MAX_PAYLOAD_RATIO` times the robot's own, its CoG height
+        in [0, :data:`MAX_PAYLOAD_HEIGHT`] m (0: a point mass on the floor, as the thesis
+        model has it)."""
+        limit = MAX_PAYLOAD_RATIO * self.own_mass
+        if payload.mass > limit:
+            raise ValueError(
+                f"payload mass {payload.mass:g} kg is more than {MAX_PAYLOAD_RATIO:g} times "
+                f"{self.name}'s own {self.own_mass:g} kg (at most {limit:g} kg); give it in kg"
+            )
+        if not 0 <= payload.height <= MAX_PAYLOAD_HEIGHT:
+            raise ValueError(
+                f"payload height {payload.height!r} m must be in [0, {MAX_PAYLOAD_HEIGHT}] m: "
+                "its CoG's height above the floor"
+            )
         offset = math.hypot(payload.offset_x, payload.offset_y)
         if offset > self.payload_max_offset + 1e-12:
             raise ValueError(

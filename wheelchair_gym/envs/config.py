@@ -9,6 +9,7 @@ caller's keyword arguments are merged.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field, fields, replace
 
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
@@ -18,7 +19,7 @@ from wheelchair_gym.dynamics.params import AntiTip, Payload, PayloadRange
 from wheelchair_gym.envs import ENV_IDS
 from wheelchair_gym.robots import ROBOTS, SPREAD_KEYS, RealPlant, RobotSpec
 from wheelchair_gym.trajectories import TRAJECTORY_NAMES, Trajectory, make_trajectory
-from wheelchair_gym.validation import choice, integer, number, pair
+from wheelchair_gym.validation import choice, flag, integer, number, pair
 
 BACKENDS = ("pybullet", "analytic")
 ACTION_MODES = ("torque", "residual", "velocity")
@@ -143,6 +144,40 @@ _REAL_LIMITS = {
     "gyro_noise": (0.0, 10.0),
 }
 """Bounds of the real plant's scalar parameters (a value outside is a unit error)."""
+
+
+def _payload(value: object, robot: str) -> Payload:
+    """``payload``: a Payload, a dict of its fields, or a mass in kg (the robot's kind of
+    payload, centred: a seated user on the wheelchair)."""
+    if isinstance(value, Payload):
+        return value
+    if isinstance(value, dict):
+        return _payload_from_dict(value, robot)
+    if isinstance(value, numbers.Real) and not isinstance(value, bool):
+        return _payload_from_dict({"mass": value}, robot)
+    keys = [f.name for f in fields(Payload)]
+    raise ValueError(
+        f"payload must be a mass in kg, a dict with keys from {keys} or a Payload, got {value!r}"
+    )
+
+
+def _payload_range(value: object, robot: str) -> PayloadRange:
+    """``payload_range``: a PayloadRange, a (low, high) mass range in kg, or a dict with
+    ``mass`` and optionally ``max_offset`` (m); the rest is the robot's kind of payload."""
+    if isinstance(value, PayloadRange):
+        return value
+    choice("robot", robot, tuple(ROBOTS))
+    kind = ROBOTS[robot].payload_range
+    if isinstance(value, (tuple, list)):
+        value = {"mass": value}
+    if not isinstance(value, dict) or not set(value) <= {"mass", "max_offset"} or not value:
+        raise ValueError(
+            "payload_range must be a (low, high) mass range in kg, a dict with mass and "
+            f"max_offset, or a PayloadRange, got {value!r}"
+        )
+    mass = pair("payload_range.mass (kg)", value.get("mass", kind.mass), 0.0, math.inf)
+    offset = number("payload_range.max_offset (m)", value.get("max_offset", kind.max_offset), 0.0)
+    return replace(kind, mass=mass, max_offset=offset)
 
 
 def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
@@ -281,8 +316,11 @@ def make_config(**kwargs) -> TrackingConfig:
             bad = sorted(set(kwargs[name]) - allowed)
             if bad:
                 raise ValueError(f"unknown {name} key(s) {bad}; accepted: {sorted(allowed)}")
-    if isinstance(kwargs.get("payload"), dict):
-        kwargs["payload"] = _payload_from_dict(kwargs["payload"], kwargs.get("robot", "lab_ddmr"))
+    robot_name = kwargs.get("robot", "lab_ddmr")
+    if kwargs.get("payload") is not None:
+        kwargs["payload"] = _payload(kwargs["payload"], robot_name)
+    if kwargs.get("payload_range") is not None:
+        kwargs["payload_range"] = _payload_range(kwargs["payload_range"], robot_name)
     if isinstance(kwargs.get("push"), dict):
         kwargs["push"] = PushConfig(**kwargs["push"])
     if isinstance(kwargs.get("disturbance"), dict):
@@ -291,6 +329,7 @@ def make_config(**kwargs) -> TrackingConfig:
             number(f"disturbance.{key}", value, -1e4, 1e4)
         kwargs["disturbance"] = SinusoidalDisturbance(**{k: float(v) for k, v in d.items()})
     cfg = TrackingConfig(**kwargs)
+    flag("randomize", cfg.randomize)
     choice("robot", cfg.robot, tuple(ROBOTS))
     choice("backend", cfg.backend, BACKENDS)
     choice("trajectory", cfg.trajectory, TRAJECTORY_NAMES)
@@ -317,19 +356,25 @@ def make_config(**kwargs) -> TrackingConfig:
         )
     if cfg.payload is not None:
         robot.check_payload(cfg.payload)
+    for mass in prange.mass:
+        robot.check_payload(prange.payload(mass))
     object.__setattr__(cfg, "floor_friction", pair("floor_friction", cfg.floor_friction, 0.05, 2))
     limit = math.atan(1 / 12)
-    number("slope", cfg.slope, -limit, limit)
-    number("cross_slope", cfg.cross_slope, -limit, limit)
+    for name in ("slope", "cross_slope"):  # radians: a 1:12 ramp is atan(1/12) = 0.0831 rad
+        number(f"{name} (rad; 1:12 is atan(1/12) = 0.0831)", getattr(cfg, name), -limit, limit)
     number("rolling_resistance", cfg.rolling_resistance, 0.0, 0.1)
     number("sensor_noise", cfg.sensor_noise, 0.0, 10.0)
-    if not isinstance(cfg.actuation_delay, int) or not 0 <= cfg.actuation_delay <= 100:
-        raise ValueError(
-            f"actuation_delay must be an integer number of control steps in [0, 100], "
-            f"got {cfg.actuation_delay!r}"
-        )
+    delay = cfg.actuation_delay
+    if integer("actuation_delay (control steps)", delay, 0) > 100:
+        raise ValueError(f"actuation_delay must be at most 100 control steps, got {delay!r}")
+    object.__setattr__(cfg, "actuation_delay", int(delay))
     if cfg.episode_length is not None:
         number("episode_length", cfg.episode_length, 0, 3600, open_low=True)
+    if cfg.duration * rate < 2 - 1e-9:
+        raise ValueError(
+            f"episode_length {cfg.duration!r} s is shorter than two control periods "
+            f"({2 / rate:g} s at control_rate {rate:g} Hz); an episode needs at least two steps"
+        )
     if cfg.duration * rate > 2_000_000:
         raise ValueError(
             f"episode_length x control_rate = {cfg.duration * rate:.0f} control steps; at most "

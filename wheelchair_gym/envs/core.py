@@ -59,7 +59,9 @@ class StepResult:
 
 def checked_action(action: object, n: int) -> np.ndarray:
     """``action`` as a finite (n, 2) float array clipped to [-1, 1]."""
-    action = np.asarray(action, dtype=float).reshape(n, 2)
+    action = np.asarray(action, dtype=float)
+    if action.shape != (n, 2):
+        raise ValueError(f"actions must have shape ({n}, 2), got shape {action.shape}")
     if not np.all(np.isfinite(action)):
         raise ValueError(
             f"action must be finite, got {action.tolist()}; the policy produced NaN or inf "
@@ -249,8 +251,8 @@ class TrackingCore:
         self.step_count += 1
         self._sense(rng)
         self.base_torque = base
+        self.last_action = action  # the observation carries the action just taken
         obs = self.observe()
-        self.last_action = action
         truth, ref = self.truth, self.ref_now
         pos_err = np.hypot(ref.x - truth.pose[:, 0], ref.y - truth.pose[:, 1])
         vel_err = truth.qd - cmd.qd

@@ -39,6 +39,15 @@ def make_backend(cfg: TrackingConfig, n: int = 1) -> Backend:
     return PybulletBackend(cfg, drive)
 
 
+def _no_options(options: dict | None) -> None:
+    """The envs take their settings as keyword arguments, not per reset."""
+    if options:
+        raise ValueError(
+            f"reset(options={options!r}): this env takes no reset options; give the payload, "
+            "floor friction, etc. as keyword arguments of gym.make"
+        )
+
+
 def _first(value: np.ndarray):
     """Robot 0's entry of a batched info array: an array copy, or a Python scalar (the object
     itself for an object array, e.g. ``termination_reason``)."""
@@ -169,6 +178,7 @@ class TrackingEnv(gym.Env):
         self._needs_reset = True
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        _no_options(options)
         super().reset(seed=seed)
         obs = self.core.reset_rows(np.array([0]), self.np_random)[0]
         self._needs_reset = False
@@ -176,12 +186,18 @@ class TrackingEnv(gym.Env):
         payload = {"payload_mass": m, "payload_offset_x": ox, "payload_offset_y": oy}
         state = {k: _first(v) for k, v in self.core.state_info().items()}
         plant = {k: _first(v) for k, v in self.core.plant_info().items()}
-        return obs, {**self.core.task_info(), **payload, **plant, **state}
+        backend = {"backend": self.config.backend, "plant": self.config.plant}
+        return obs, {**self.core.task_info(), **backend, **payload, **plant, **state}
 
     def step(self, action):
         if self._needs_reset:
             raise RuntimeError("call reset() before step(), and again after an episode ends")
-        res = self.core.step(np.asarray(action)[None], self.np_random)
+        action = np.asarray(action)
+        if action.shape != (2,):
+            raise ValueError(
+                f"action must have the action space's shape (2,), got shape {action.shape}"
+            )
+        res = self.core.step(action[None], self.np_random)
         terminated, truncated = bool(res.terminated[0]), bool(res.truncated[0])
         self._needs_reset = terminated or truncated
         info = {k: _first(v) for k, v in res.info.items()}
@@ -235,7 +251,10 @@ class TrackingVectorEnv(VectorEnv):
         self.config = make_config(**kwargs)
         if self.config.backend != "analytic":
             raise ValueError(
-                "TrackingVectorEnv batches the analytic backend; use backend='analytic'"
+                f"TrackingVectorEnv batches the analytic backend, not {self.config.backend!r}: "
+                "pass backend='analytic' (gym.make_vec(id, vectorization_mode="
+                "'vector_entry_point', backend='analytic'); the registered ids simulate "
+                "PyBullet), or use vectorization_mode='sync' for PyBullet envs"
             )
         self.num_envs = num_envs
         self.core = TrackingCore(self.config, make_backend(self.config, num_envs))
@@ -247,6 +266,7 @@ class TrackingVectorEnv(VectorEnv):
         self._autoreset = np.zeros(num_envs, dtype=bool)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        _no_options(options)
         super().reset(seed=seed)
         obs = self.core.reset_rows(np.arange(self.num_envs), self.np_random)
         self._autoreset[:] = False

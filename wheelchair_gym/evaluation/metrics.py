@@ -8,9 +8,11 @@ kept by the elementary functions, so each returns one value per trailing index.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from wheelchair_gym.evaluation.records import EpisodeRecord
+from wheelchair_gym.evaluation.records import SIGNALS, EpisodeRecord
 
 METRIC_NAMES = (
     "iae_v",
@@ -118,10 +120,18 @@ def mechanical_energy(t: np.ndarray, torque: np.ndarray, wheel_speed: np.ndarray
 def episode_metrics(record: EpisodeRecord) -> dict[str, float]:
     """Every metric of :data:`METRIC_NAMES` for one recorded episode.
 
+    An episode that ended at its first control step has one sample; it is scored as that
+    sample held from the episode's start (so its integrals cover one control period).
     ``success`` is 1 when the episode ran to its time limit (no tip-over, path never lost) and
     the position error over its last :data:`SUCCESS_WINDOW_S` seconds stayed below
     :data:`SUCCESS_POS_TOL_M`; else 0. ``tipped`` is 1 when it ended by tipping over.
     """
+    if record.t.size == 1:  # ended at its first step: its one sample held from the start
+        record = replace(
+            record,
+            **{s: np.concatenate([np.zeros(1), record.t]) if s == "t" else
+               np.repeat(getattr(record, s), 2, axis=0) for s in SIGNALS},
+        )  # fmt: skip
     t = record.t
     err = record.velocity_error
     pos = record.position_error
