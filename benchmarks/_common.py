@@ -72,6 +72,53 @@ def time_per_call(
     }
 
 
+def paired_time_per_call(
+    fn_a: Callable[[], object],
+    fn_b: Callable[[], object],
+    *,
+    repeat: int = 15,
+    target_s: float = 0.05,
+) -> dict[str, float]:
+    """Seconds per call of ``fn_a`` and ``fn_b`` timed in alternating loops (a b, b a, ...), so
+    that a drift of the machine's speed hits both alike; the ratio b / a of each pair.
+
+    Returns the medians of ``a`` and ``b`` (s per call) and of the pairs' ratio, with the
+    ratio's interquartile range ``ratio_q25``, ``ratio_q75``.
+    """
+    numbers = []
+    for fn in (fn_a, fn_b):  # warm-up, as time_per_call
+        calls, start = 0, time.perf_counter()
+        while calls < 3 or time.perf_counter() - start < 0.005:
+            fn()
+            calls += 1
+        numbers.append(max(1, int(target_s * calls / (time.perf_counter() - start))))
+
+    def loop(fn, number):
+        start = time.perf_counter()
+        for _ in range(number):
+            fn()
+        return (time.perf_counter() - start) / number
+
+    a, b = [], []
+    for k in range(repeat):
+        if k % 2:
+            b.append(loop(fn_b, numbers[1]))
+            a.append(loop(fn_a, numbers[0]))
+        else:
+            a.append(loop(fn_a, numbers[0]))
+            b.append(loop(fn_b, numbers[1]))
+    ratios = sorted(y / x for x, y in zip(a, b, strict=True))
+    q25, q75 = statistics.quantiles(ratios, n=4)[0], statistics.quantiles(ratios, n=4)[2]
+    return {
+        "a_median": statistics.median(a),
+        "b_median": statistics.median(b),
+        "ratio_median": statistics.median(ratios),
+        "ratio_q25": q25,
+        "ratio_q75": q75,
+        "repeat": repeat,
+    }
+
+
 def cpu_model() -> str:
     """The ``model name`` line of /proc/cpuinfo, else ``platform.processor()``."""
     try:

@@ -9,7 +9,13 @@ Run: ``.venv/bin/python benchmarks/bench_real_plant.py`` (writes
 
 from __future__ import annotations
 
-from _common import environment, limit_threads, pin_to_one_core, time_per_call, write_results
+from _common import (
+    environment,
+    limit_threads,
+    paired_time_per_call,
+    pin_to_one_core,
+    write_results,
+)
 
 limit_threads()  # before numpy is imported
 
@@ -22,7 +28,9 @@ ENV_IDS = ("wheelchair_gym/WheelchairTrackResidual-v0", "wheelchair_gym/DDMRTrac
 AIM_RATIO = 1.3
 
 
-def step_cost(env_id: str, backend: str, plant: str) -> dict[str, float]:
+def stepper(env_id: str, backend: str, plant: str):
+    """(step, close): one env step with a zero residual (the 2TSM driving), restarting
+    episodes as they end."""
     kwargs = {"action_mode": "residual"} if "Residual" not in env_id else {}
     env = gym.make(env_id, backend=backend, plant=plant, **kwargs)
     env.reset(seed=0)
@@ -33,9 +41,7 @@ def step_cost(env_id: str, backend: str, plant: str) -> dict[str, float]:
         if terminated or truncated:
             env.reset(seed=0)
 
-    timing = time_per_call(step)
-    env.close()
-    return timing
+    return step, env.close
 
 
 def main() -> None:
@@ -43,24 +49,31 @@ def main() -> None:
     rows = []
     for env_id in ENV_IDS:
         for backend in ("pybullet", "analytic"):
-            ideal = step_cost(env_id, backend, "ideal")
-            real = step_cost(env_id, backend, "real")
-            ratio = real["median"] / ideal["median"]
+            (ideal, close_ideal), (real, close_real) = (
+                stepper(env_id, backend, plant) for plant in ("ideal", "real")
+            )
+            t = paired_time_per_call(ideal, real)
+            close_ideal()
+            close_real()
+            ratio = t["ratio_median"]
             rows.append({
                 "env_id": env_id, "backend": backend,
-                "ideal_us": ideal["median"] * 1e6, "real_us": real["median"] * 1e6,
-                "ratio": ratio, "aim_met": ratio <= AIM_RATIO,
+                "ideal_us": t["a_median"] * 1e6, "real_us": t["b_median"] * 1e6,
+                "ratio": ratio, "ratio_q25": t["ratio_q25"], "ratio_q75": t["ratio_q75"],
+                "aim_met": ratio <= AIM_RATIO,
             })  # fmt: skip
-            print(f"{env_id} {backend}: ideal {ideal['median'] * 1e6:.0f} us, real "
-                  f"{real['median'] * 1e6:.0f} us, ratio {ratio:.2f}")  # fmt: skip
+            print(f"{env_id} {backend}: ideal {t['a_median'] * 1e6:.0f} us, real "
+                  f"{t['b_median'] * 1e6:.0f} us, ratio {ratio:.2f} "
+                  f"(IQR {t['ratio_q25']:.2f}-{t['ratio_q75']:.2f})")  # fmt: skip
     write_results(
         "bench_real_plant",
         {
             "benchmark": "bench_real_plant",
             "description": "us per env step, plant='real' vs plant='ideal', zero residual, "
-            "one core, same run",
+            "one core, same run, timed in alternating loops",
             "aim": {"ratio_real_to_ideal": AIM_RATIO},
-            "timing": "median of perf_counter loops after warm-up",
+            "timing": "medians of 15 alternating perf_counter loops of ~50 ms after warm-up; "
+            "ratio: median and IQR of the 15 pairs",
             "environment": environment(cpus),
             "rows": rows,
         },
