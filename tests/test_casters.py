@@ -47,7 +47,9 @@ def test_in_a_steady_turn_the_casters_settle_and_the_resistance_vanishes():
     v, w = np.array([0.8]), np.array([0.4])
     for _ in range(5000):  # 5 s
         force = drag.step(v, w, 1e-3)
-    assert np.abs(drag._rate(v, w)).max() < 1e-6
+    before = drag.phi.copy()
+    drag.step(v, w, 1e-3)
+    assert np.abs(drag.phi - before).max() < 1e-9  # phi' = 0: the casters have settled
     assert np.abs(force).max() < 1e-3
     # turning left, both casters point left of the heading (toward the turn's inside)
     assert np.all(drag.phi > 0)

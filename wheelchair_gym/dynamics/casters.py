@@ -23,6 +23,9 @@ envs; the caster's relaxation length ``d`` makes it a few tens of ms at walking 
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
 from wheelchair_gym.dynamics.params import GRAVITY, RigidBody, RobotParams
@@ -68,18 +71,34 @@ class CasterDrag:
         self.damping[rows, 0] = damping
         self.phi[rows] = 0.0
 
-    def _rate(self, v: np.ndarray, w: np.ndarray) -> np.ndarray:
-        ux = v[:, None] - w[:, None] * self.y
-        uy = w[:, None] * self.x
-        return (uy * np.cos(self.phi) - ux * np.sin(self.phi)) / self.d - w[:, None]
-
     def step(self, v: np.ndarray, w: np.ndarray, h: float) -> np.ndarray:
         """The generalised force (n, 2) the casters put on the bodies at velocities ``v, w``
-        (n,), held over the next ``h`` s, and the casters advanced over it."""
-        rate = self._rate(v, w)
-        resist = self.torque * np.tanh(rate * (1.0 / SWIVEL_EPS)) + self.damping * rate
-        phi = self.phi
-        force = resist * np.sin(phi) / self.d
-        moment = resist * (1.0 - (self.x * np.cos(phi) + self.y * np.sin(phi)) / self.d)
-        self.phi = np.angle(np.exp(1j * (phi + h * rate)))
-        return np.stack([force.sum(axis=1), moment.sum(axis=1)], -1)
+        (n,), held over the next ``h`` s, and the casters advanced over it (one compiled loop,
+        :func:`_caster_step`)."""
+        out = np.empty((self.phi.shape[0], 2))
+        _caster_step(
+            np.asarray(v, dtype=float), np.asarray(w, dtype=float), h, self.phi, self.y,
+            self.x, self.d, self.torque[:, 0], self.damping[:, 0], out,
+        )  # fmt: skip
+        return out
+
+
+@numba.njit(cache=True)
+def _caster_step(v, w, h, phi, y, x_s, d, torque, damping, out):
+    """The module docstring's force and Euler step of ``phi`` for every robot and caster."""
+    for row in range(phi.shape[0]):
+        force = 0.0
+        moment = 0.0
+        for c in range(phi.shape[1]):
+            p = phi[row, c]
+            cos_p, sin_p = math.cos(p), math.sin(p)
+            ux = v[row] - w[row] * y[c]
+            uy = w[row] * x_s
+            rate = (uy * cos_p - ux * sin_p) / d - w[row]
+            resist = torque[row] * math.tanh(rate / SWIVEL_EPS) + damping[row] * rate
+            force += resist * sin_p / d
+            moment += resist * (1.0 - (x_s * cos_p + y[c] * sin_p) / d)
+            p += h * rate
+            phi[row, c] = math.atan2(math.sin(p), math.cos(p))
+        out[row, 0] = force
+        out[row, 1] = moment

@@ -61,6 +61,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
+import numba
 import numpy as np
 
 from wheelchair_gym.dynamics.actuators import MotorParams
@@ -257,29 +258,25 @@ class MotorDrive:
         m = params.motor
         self._shape = (self.n, 2)
         self._k = params.torque_per_amp
-        self._inv_k = 1.0 / self._k
         self._imax = m.current_limit
         self._v = m.supply_voltage
         self._r = m.resistance
-        self._inv_r = 1.0 / m.resistance
         self._ken = m.ke * m.gear_ratio
         self._jm = params.rotor_inertia
         self._inv_jm = 1.0 / self._jm if self._jm > 0 else 0.0
         self._rb = np.empty(self.n)
-        self._lag = np.empty((self.n, 1))
-        self._fc = np.empty((self.n, 1))
-        self._bv = np.empty((self.n, 1))
-        self._h = np.empty((self.n, 1))
+        self._lag = np.empty(self.n)
+        self._fc = np.empty(self.n)
+        self._bv = np.empty(self.n)
+        self._h = np.empty(self.n)
         self._set_params(np.arange(self.n), [params] * self.n)
         self._i = np.zeros(self._shape)
         self._vb = np.full(self.n, self._v)
-        self._vb2 = np.full(self._shape, self._v)
         self._delta = np.zeros(self._shape)
         self._gear = np.zeros(self._shape)
         self._flank = np.zeros(self._shape)
         self._impact = np.zeros(self._shape, dtype=bool)
         self._fresh = np.ones(self.n, dtype=bool)
-        self._any_fresh = True
 
     def _set_params(self, rows: np.ndarray, params: Sequence[DriveParams]) -> None:
         """Per-robot parameters of ``rows`` (the motor and the rotor inertia are shared)."""
@@ -295,10 +292,6 @@ class MotorDrive:
             self._bv[i] = p.viscous_friction
             self._h[i] = 0.5 * p.backlash
         self._sag = self._rb / self._r
-        self._4rb = 4.0 * self._rb
-        self._sags = bool((self._rb > 0).any())
-        self._friction = bool((self._fc > 0).any() or (self._bv > 0).any())
-        self._backlash_on = bool((self._h > 0).any())
         self._dt = math.nan  # the lag's decay is recomputed at the next step
 
     def reset(
@@ -314,13 +307,11 @@ class MotorDrive:
             self._set_params(np.arange(self.n)[rows], params)
         self._i[rows] = 0.0
         self._vb[rows] = self._v
-        self._vb2[rows] = self._v
         self._delta[rows] = 0.0
         self._gear[rows] = 0.0
         self._flank[rows] = 0.0
         self._impact[rows] = False
         self._fresh[rows] = True
-        self._any_fresh = True
 
     @property
     def current(self) -> np.ndarray:
@@ -341,10 +332,8 @@ class MotorDrive:
     def _set_dt(self, dt: float) -> None:
         dt = positive("dt", dt)
         self._dt = dt
-        self._inv_dt = 1.0 / dt
         lag = self._lag
         self._decay = np.exp(-dt / np.where(lag > 0, lag, 1.0)) * (lag > 0)
-        self._lags = bool((lag > 0).any())
         self._jm_dt = self._jm / dt
         self._dt_jm = dt * self._inv_jm
         self._dt2_jm = dt * dt * self._inv_jm
@@ -352,7 +341,10 @@ class MotorDrive:
     def step(self, torque_cmd: np.ndarray, wheel_speed: np.ndarray, dt: float) -> np.ndarray:
         """Wheel torque (n, 2), N m, over a step of ``dt`` s, for the torque command
         ``torque_cmd`` (n, 2), N m, at the wheel speeds ``wheel_speed`` (n, 2), rad/s (held over
-        the step). ValueError for a wrong shape or a non-finite input (the state is unchanged)."""
+        the step). ValueError for a wrong shape or a non-finite input (the state is unchanged).
+
+        The arithmetic runs in one compiled loop over the robots (:func:`_drive_step`, the
+        module docstring's items 1-7 in order)."""
         cmd = np.asarray(torque_cmd, dtype=float)
         w = np.asarray(wheel_speed, dtype=float)
         if cmd.shape != self._shape or w.shape != self._shape:
@@ -360,96 +352,108 @@ class MotorDrive:
                 f"MotorDrive.step needs torque_cmd and wheel_speed shaped {self._shape}, got "
                 f"{cmd.shape} and {w.shape}"
             )
-        if not np.isfinite(cmd + w).all():
-            name, bad = ("torque_cmd", cmd) if not np.isfinite(cmd).all() else ("wheel_speed", w)
-            raise ValueError(f"MotorDrive.step: {name} must be finite, got {bad!r}")
         if dt != self._dt:
             self._set_dt(dt)
-        if self._any_fresh:
-            fresh = self._fresh
-            self._gear[fresh] = w[fresh]
-            fresh[:] = False
-            self._any_fresh = False
-        backlash = self._backlash_on
-        if backlash:
-            engaged = self._flank != 0
-            wg = np.where(engaged, w, self._gear)
-        else:
-            wg = w
-        emf = self._ken * wg
-        i_ref = np.minimum(np.maximum(cmd * self._inv_k, -self._imax), self._imax)
-        i = i_ref + (self._i - i_ref) * self._decay if self._lags else i_ref
-        vb = self._battery(i, emf) if self._sags else self._v
-        i = np.minimum(np.maximum(i, (-vb - emf) * self._inv_r), (vb - emf) * self._inv_r)
-        self._i = i
-        tau = self._k * i
-        if self._friction:
-            tau -= self._fc * np.tanh(wg * (1.0 / FRICTION_SPEED)) + self._bv * wg
-        if not backlash:
-            return tau
-        return self._backlash(tau, w, wg, engaged)
+        out = np.empty(self._shape)
+        ok = _drive_step(
+            cmd, w, out, self._i, self._vb, self._delta, self._gear, self._flank,
+            self._impact, self._fresh, self._decay, self._rb, self._sag, self._fc, self._bv,
+            self._h, self._k, self._imax, self._v, self._r, self._ken,
+            self._jm_dt, self._dt_jm, self._dt2_jm,
+        )  # fmt: skip
+        if not ok:
+            name, bad = ("torque_cmd", cmd) if not np.isfinite(cmd).all() else ("wheel_speed", w)
+            raise ValueError(f"MotorDrive.step: {name} must be finite, got {bad!r}")
+        return out
 
-    def _battery(self, i: np.ndarray, emf: np.ndarray) -> np.ndarray:
-        """Solve the sag quadratic (module docstring, item 4); ``V_bat`` as (n, 2) (each
-        robot's, twice)."""
-        va = self._r * i + emf
-        need = np.abs(va)
-        power = va * i
-        side_emf = np.sign(va) * emf
-        limited = need > self._vb2
-        vb = self._sag_root(slice(None), limited, side_emf, power)
-        vb2 = vb.repeat(2).reshape(-1, 2)
-        again = need > vb2
-        if not np.array_equal(again, limited):
-            # Re-solve the robots whose set of voltage-limited wheels changed.
+
+@numba.njit(cache=True)
+def _sag_root(v, sag, four_rb, limited0, limited1, s0, s1, p0, p1):
+    """``V_bat`` of one robot for the given voltage-limited wheels: the larger root of
+    ``A V^2 - B V + R_b P = 0`` (module docstring, item 4)."""
+    a = 1.0 + sag * (limited0 + limited1)
+    b = v + sag * (s0 * limited0 + s1 * limited1)
+    p = p0 * (1 - limited0) + p1 * (1 - limited1)
+    disc = max(b * b - four_rb * a * p, 0.0)
+    return max((b + math.sqrt(disc)) / (a + a), 0.0)
+
+
+@numba.njit(cache=True)
+def _drive_step(
+    cmd, w, out, i_state, vb_state, delta, gear, flank, impact, fresh, decay, rb, sag, fc, bv,
+    half_play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm,
+):  # fmt: skip
+    """One step of the drive of every robot (module docstring, items 1-7); the state arrays
+    are updated in place and the wheel torques written to ``out``. False (nothing changed) when
+    an input is not finite."""
+    n = cmd.shape[0]
+    for row in range(n):
+        for j in range(2):
+            if not (math.isfinite(cmd[row, j]) and math.isfinite(w[row, j])):
+                return False
+    wg = np.empty(2)
+    emf = np.empty(2)
+    cur = np.empty(2)
+    for row in range(n):
+        if fresh[row]:
+            gear[row, 0], gear[row, 1] = w[row, 0], w[row, 1]
+            fresh[row] = False
+        h = half_play[row]
+        for j in range(2):
+            engaged = flank[row, j] != 0.0
+            wg[j] = w[row, j] if (h == 0.0 or engaged) else gear[row, j]
+            emf[j] = ken * wg[j]
+            # 1-2: current reference, current-loop lag
+            i_ref = min(max(cmd[row, j] / k, -imax), imax)
+            cur[j] = i_ref + (i_state[row, j] - i_ref) * decay[row]
+        # 4: battery sag, the set of voltage-limited wheels taken at the last V_bat, then at the
+        # solution, re-solved while it changes (at most 3 passes)
+        vb = v
+        if rb[row] > 0.0:
+            va0, va1 = r * cur[0] + emf[0], r * cur[1] + emf[1]
+            s0 = emf[0] if va0 > 0 else (-emf[0] if va0 < 0 else 0.0)
+            s1 = emf[1] if va1 > 0 else (-emf[1] if va1 < 0 else 0.0)
+            p0, p1 = va0 * cur[0], va1 * cur[1]
+            need0, need1 = abs(va0), abs(va1)
+            lim0 = 1.0 if need0 > vb_state[row] else 0.0
+            lim1 = 1.0 if need1 > vb_state[row] else 0.0
+            vb = _sag_root(v, sag[row], 4.0 * rb[row], lim0, lim1, s0, s1, p0, p1)
             for _ in range(_SAG_PASSES - 1):
-                rows = np.flatnonzero((again != limited).any(axis=1))
-                if not rows.size:
+                again0 = 1.0 if need0 > vb else 0.0
+                again1 = 1.0 if need1 > vb else 0.0
+                if again0 == lim0 and again1 == lim1:
                     break
-                limited[rows] = again[rows]
-                sub = self._sag_root(rows, limited[rows], side_emf[rows], power[rows])
-                vb[rows] = sub
-                vb2[rows] = sub[:, None]
-                again[rows] = need[rows] > vb2[rows]
-        self._vb = vb
-        self._vb2 = vb2
-        return vb2
-
-    def _sag_root(self, rows, limited: np.ndarray, side_emf: np.ndarray, power: np.ndarray):
-        """``V_bat`` (m,) of the robots ``rows`` for the given voltage-limited wheels, the
-        larger root of ``A V^2 - B V + R_b P = 0``."""
-        sag = self._sag[rows]
-        a = 1.0 + sag * np.add(limited[:, 0], limited[:, 1], dtype=float)
-        s = np.where(limited, side_emf, 0.0)
-        b = self._v + sag * (s[:, 0] + s[:, 1])
-        p = np.where(limited, 0.0, power)
-        disc = np.maximum(b * b - self._4rb[rows] * a * (p[:, 0] + p[:, 1]), 0.0)
-        return np.maximum((b + np.sqrt(disc)) / (a + a), 0.0)
-
-    def _backlash(
-        self, tau: np.ndarray, w: np.ndarray, wg: np.ndarray, engaged: np.ndarray
-    ) -> np.ndarray:
-        """The play (module docstring, item 7): the wheel's torque, and the play's state."""
-        h = self._h
-        # Engaged: the contact torque tau_net - J_m dw/dt, dw/dt over the last step (self._gear
-        # holds the last wheel speed; right after an impact, whose jump is no acceleration of
-        # the pair, dw/dt is taken as 0). Open: the torque the gear delivers if it closes the
-        # play this step, J_m (w_g + tau_net dt / J_m - w) / dt.
-        ref = np.where(self._impact, w, self._gear)
-        push = tau + (ref - w) * self._jm_dt
-        holds = self._flank * push > 0
-        # Free flight over the step: open, delta + (w_g - w) dt + tau_net dt^2 / (2 J_m); a
-        # flank that lets go starts the gear at the wheel's speed with the relative
-        # acceleration of the contact torque, delta + push dt^2 / (2 J_m).
-        free = self._delta + self._dt2_jm * (push - 0.5 * np.where(engaged, push, tau))
-        hit = (np.abs(free) >= h) & (free * push > 0) & ~holds
-        closed = holds | hit
-        flank = np.sign(push) * closed
-        self._flank = flank
-        self._impact = hit
-        self._delta = np.where(closed, flank * h, np.minimum(np.maximum(free, -h), h))
-        self._gear = np.where(closed, w, wg + tau * self._dt_jm)
-        return np.where(holds, tau, np.where(hit, push, 0.0))
+                lim0, lim1 = again0, again1
+                vb = _sag_root(v, sag[row], 4.0 * rb[row], lim0, lim1, s0, s1, p0, p1)
+            vb_state[row] = vb
+        for j in range(2):
+            # 3: voltage limit (anti-windup: the clipped current is the loop's state)
+            i = min(max(cur[j], (-vb - emf[j]) / r), (vb - emf[j]) / r)
+            i_state[row, j] = i
+            # 5-6: torque through the gearbox, drivetrain friction
+            tau = k * i - (fc[row] * math.tanh(wg[j] / FRICTION_SPEED) + bv[row] * wg[j])
+            if h == 0.0:
+                out[row, j] = tau
+                continue
+            # 7: backlash
+            ref = w[row, j] if impact[row, j] else gear[row, j]
+            push = tau + (ref - w[row, j]) * jm_dt
+            engaged = flank[row, j] != 0.0
+            holds = flank[row, j] * push > 0.0
+            free = delta[row, j] + dt2_jm * (push - 0.5 * (push if engaged else tau))
+            hit = abs(free) >= h and free * push > 0.0 and not holds
+            if holds or hit:
+                side = 1.0 if push > 0 else -1.0
+                flank[row, j] = side
+                delta[row, j] = side * h
+                gear[row, j] = w[row, j]
+            else:
+                flank[row, j] = 0.0
+                delta[row, j] = min(max(free, -h), h)
+                gear[row, j] = wg[j] + tau * dt_jm
+            impact[row, j] = hit
+            out[row, j] = tau if holds else (push if hit else 0.0)
+    return True
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:
