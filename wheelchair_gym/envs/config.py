@@ -18,6 +18,7 @@ from wheelchair_gym.dynamics.model import ROLLING_RESISTANCE, SinusoidalDisturba
 from wheelchair_gym.dynamics.params import AntiTip, Payload, PayloadRange
 from wheelchair_gym.envs import ENV_IDS
 from wheelchair_gym.robots import ROBOTS, SPREAD_KEYS, RealPlant, RobotSpec
+from wheelchair_gym.terrain import check_start_clear, check_terrain, start_clearance
 from wheelchair_gym.trajectories import TRAJECTORY_NAMES, Trajectory, make_trajectory
 from wheelchair_gym.validation import choice, flag, integer, number, pair
 
@@ -56,6 +57,7 @@ class TrackingConfig:
     floor_friction: tuple[float, float] = (0.8, 0.8)
     slope: float = 0.0
     cross_slope: float = 0.0
+    terrain: tuple = ()
     rolling_resistance: float = ROLLING_RESISTANCE
     push: PushConfig = PushConfig()
     disturbance: SinusoidalDisturbance | None = None
@@ -411,6 +413,14 @@ def make_config(**kwargs) -> TrackingConfig:
         raise ValueError(
             f"real_plant.fix_rate {real.fix_rate} Hz exceeds control_rate {rate} Hz; lower it"
         )
+    terrain = check_terrain(cfg.terrain)  # raises ValueError naming the feature and field
+    object.__setattr__(cfg, "terrain", terrain)
+    if terrain and cfg.backend == "analytic":
+        raise ValueError(
+            "terrain (bumps, steps, ramps, rough patches) needs backend='pybullet': the "
+            "analytic model is a flat floor; use backend='pybullet' or drop terrain"
+        )
+    check_start_clear(terrain, cfg.make_trajectory().initial_pose(), start_clearance(robot))
     if cfg.backend == "analytic" and (cfg.slope or cfg.cross_slope):
         raise ValueError(
             "slope and cross_slope need backend='pybullet' (the analytic model is flat)"

@@ -48,6 +48,7 @@ class PybulletBackend:
             cross_slope=self.cfg.cross_slope,
             pose=pose,
             rolling_resistance=self.cfg.rolling_resistance,
+            terrain=self.cfg.terrain,
             **real,
         )
         if self.drive is not None:

@@ -35,6 +35,9 @@ from wheelchair_gym.pybullet_sim.assets import (
     urdf_with_anti_tip,
     urdf_with_payload,
 )
+from wheelchair_gym.pybullet_sim.terrain import build_terrain
+from wheelchair_gym.terrain import check_start_clear, check_terrain, start_clearance
+from wheelchair_gym.terrain import height as terrain_height
 
 
 @contextlib.contextmanager
@@ -140,6 +143,7 @@ class PybulletWorld:
             self._client = bullet_client.BulletClient(p.GUI if gui else p.DIRECT)
         self._robot_id = -1
         self._render_cache: dict = {}
+        self._terrain: tuple = ()
 
     # ------------------------------------------------------------------ lifecycle
     @property
@@ -202,6 +206,7 @@ class PybulletWorld:
         tyre_stiffness: float = 0.0,
         tyre_damping: float = 0.0,
         anti_tip: AntiTip | None = None,
+        terrain=(),
     ) -> None:
         """Start a new episode: an empty world, the floor, the robot with ``payload`` at rest.
 
@@ -224,6 +229,9 @@ class PybulletWorld:
         :param anti_tip: rear anti-tip rollers to fit (:func:`urdf_with_anti_tip`); their
             lowest points join the support polygon, so the stability margin measures a tip
             beyond them.
+        :param terrain: features on the floor (:func:`wheelchair_gym.terrain.check_terrain`
+            specs: bumps, steps, ramps, rough patches), static bodies with the floor's friction
+            (docs/pybullet.md §10); none: the bare plane, exactly as without the argument.
 
         The caster and tyre terms are the real plant's (docs/pybullet.md §2); with their zero
         defaults the swivels are free and the contacts rigid.
@@ -232,7 +240,7 @@ class PybulletWorld:
         (everything is rotated rigidly together; gravity is the only field), and the floor stays
         the x-y plane, so the pose, the trajectory, the support polygon and the camera need no
         transformation and the robot starts exactly on the floor. A real ramp's edges and
-        transitions are not modelled.
+        transitions are ``terrain`` ramps; they sit on the (possibly tilted) floor.
         """
         for name, value in (("slope", slope), ("cross_slope", cross_slope)):
             if not (math.isfinite(value) and abs(value) < math.pi / 4):
@@ -251,6 +259,8 @@ class PybulletWorld:
         for name, value in contact.items():
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        terrain = check_terrain(terrain)
+        check_start_clear(terrain, pose, start_clearance(self.robot))
         c = self.client
         urdf = urdf_with_payload(self.robot, payload, self._urdf_source)
         if anti_tip is not None:
@@ -269,6 +279,8 @@ class PybulletWorld:
         plane_shape = c.createCollisionShape(p.GEOM_PLANE)
         self._plane_id = c.createMultiBody(0, plane_shape)
         c.changeDynamics(self._plane_id, -1, lateralFriction=floor_friction, restitution=0.0)
+        self._terrain = terrain
+        self._terrain_ids = build_terrain(c, terrain, floor_friction) if terrain else []
 
         x, y, theta = (float(v) for v in pose)
         R = self.robot.wheel_radius
@@ -363,6 +375,9 @@ class PybulletWorld:
         self._base_inertial_orn = base[4]
         self._base_offset = bool(self._base_inertial.any()) or tuple(base[4]) != (0, 0, 0, 1)
         self._roll_index = {j: k for k, j in enumerate(self._rolling_joints)}
+        # the ground's contacts: the plane's, or with terrain every contact of the robot (all
+        # with the plane or a terrain body: URDF links do not collide with each other)
+        self._ground = (rid, self._plane_id) if not self._terrain else (rid,)
 
     # ------------------------------------------------------------------ actions
     def apply_wheel_torques(self, torque: np.ndarray) -> None:
@@ -393,7 +408,7 @@ class PybulletWorld:
             self._not_ready()
         joints = self._rolling_joints
         if self._crr > 0.0 or self._swivel_resists:
-            contacts = self._get_contacts(rid, self._plane_id)
+            contacts = self._get_contacts(*self._ground)
             normal = self._normal
             normal[:] = 0.0
             index = self._roll_index
@@ -489,7 +504,7 @@ class PybulletWorld:
         pos = np.array([com] + [ls[0] for ls in links])
         cog = self._masses @ pos / self._mass
         support = self._support_points(links)
-        contacts = self._get_contacts(rid, self._plane_id)
+        contacts = self._get_contacts(*self._ground)
         if contacts or self._steps > 0:
             fx = fy = fz = 0.0
             for cp in contacts:  # force on the robot: N n + f1 d1 + f2 d2 (n from floor to robot)
@@ -544,8 +559,9 @@ class PybulletWorld:
         self, width: int = 320, height: int = 240, path_xy: np.ndarray | None = None
     ) -> np.ndarray:
         """(height, width, 3) uint8 image from ``ER_TINY_RENDERER``, the camera following the
-        robot; ``path_xy`` (K, 2) is drawn on the floor as small red discs (visual-only bodies,
-        made once per reset and path; TinyRenderer does not draw debug lines)."""
+        robot; ``path_xy`` (K, 2) is drawn on the floor (on top of any terrain) as small red discs
+        (visual-only bodies, made once per reset and path; TinyRenderer does not draw debug
+        lines). Terrain features are drawn in their colours."""
         origin, _, _ = self._base_frame()  # raises before reset / after close
         c = self.client
         self._render_scenery(path_xy)
@@ -583,7 +599,8 @@ class PybulletWorld:
         shape = c.createVisualShape(
             p.GEOM_CYLINDER, radius=radius, length=0.002, rgbaColor=[0.9, 0.1, 0.1, 1]
         )
-        batch = [[float(x), float(y), 0.002] for x, y in pts]
+        z = terrain_height(self._terrain, pts[:, 0], pts[:, 1]) + 0.002  # on top of terrain
+        batch = [[float(x), float(y), float(h)] for (x, y), h in zip(pts, z, strict=True)]
         bodies = c.createMultiBody(baseMass=0, baseVisualShapeIndex=shape, batchPositions=batch)
         cache["path_bodies"] = [bodies] if isinstance(bodies, int) else list(bodies)
 
