@@ -142,7 +142,8 @@ class TrackingEnv(gym.Env):
     ``base_torque`` info: ``2tsm`` default, or ``pid``, ``lsm``, ``lsm-bl``, ``ntsm``,
     ``ntsm-bl``), ``randomize``, ``payload`` (fixed Payload or dict), ``payload_range``,
     ``floor_friction`` (value or (low, high)), ``slope``/``cross_slope`` (rad, up to 1:12;
-    PyBullet only),
+    PyBullet only), ``terrain`` (a list of feature dicts: ``bump``, ``step``, ``ramp``,
+    ``rough``; PyBullet only, docs/pybullet.md §10),
     ``rolling_resistance`` (Crr), ``push`` (PushConfig or dict: rate, force range, duration),
     ``disturbance`` (SinusoidalDisturbance or dict: force N, moment N m, frequency Hz, phase rad;
     a generalised force on the model's channels, analytic backend only),
