@@ -33,6 +33,8 @@ METRIC_NAMES = (
 """Every metric :func:`episode_metrics` returns, in report order."""
 HIGHER_IS_BETTER = frozenset({"min_stability_margin", "success"})
 LOWER_IS_BETTER = frozenset(METRIC_NAMES) - HIGHER_IS_BETTER
+RATE_METRICS = frozenset({"success", "tipped"})
+"""0/1 per episode: summarised by their mean (a rate) besides the interquartile mean."""
 SIGNED_METRICS = frozenset({"sse_v", "sse_w"})
 """Compared by magnitude (:func:`gate_value`)."""
 HF_CUTOFF_HZ = 5.0
