@@ -10,7 +10,8 @@ wheelchair-gym evaluate --controller NAME|PATH[,...] --suite NAME|PATH --out DIR
 wheelchair-gym compare --suite NAME|PATH --out DIR [--workers N] [--agents DIR]
 wheelchair-gym gate --report FILE --baseline FILE [--tolerance F]
 wheelchair-gym table --report FILE [--metrics A,B] [--scenarios A,B] [--controllers A,B]
-                     [--pool] [--markdown]
+                     [--pool | --aggregate [--baseline NAME]] [--markdown]
+wheelchair-gym suite-check --report FILE [--metrics A,B]
 wheelchair-gym train --config FILE [--timesteps N] [--seed S] --out DIR
 """
 
@@ -300,6 +301,8 @@ def cmd_table(args: argparse.Namespace, console: Console) -> int:
         if unknown:
             raise ValueError(f"{args.report} has no controller(s) {unknown}; it has {known}")
         report["results"] = [r for r in report["results"] if r["controller"] in args.controllers]
+    if args.aggregate:
+        return _print_aggregate(args, report, console)
     if args.pool:
         n = len({r["scenario"] for r in report["results"]})
         label = f"{','.join(args.scenarios or ['all'])} ({n} scenarios)"
@@ -308,6 +311,75 @@ def cmd_table(args: argparse.Namespace, console: Console) -> int:
         print(markdown_table(report, _table_metrics(args)), end="")
     else:
         console.print(results_table(report, _table_metrics(args)))
+    return 0
+
+
+def _print_aggregate(args: argparse.Namespace, report: dict, console: Console) -> int:
+    from wheelchair_gym.evaluation.report import aggregate_markdown, aggregate_tables
+
+    if args.pool:
+        raise ValueError(
+            "--aggregate and --pool do not go together: the aggregate is over all chosen "
+            "episodes already, stratified by scenario (pooling would remove the strata)"
+        )
+    if not report["results"]:
+        raise ValueError(f"{args.report} has no episodes to aggregate")
+    metrics = _table_metrics(args)
+    if args.markdown:
+        print(aggregate_markdown(report, metrics, args.baseline), end="")
+    else:
+        for table in aggregate_tables(report, metrics, args.baseline):
+            console.print(table)
+    return 0
+
+
+def cmd_suite_check(args: argparse.Namespace, console: Console) -> int:
+    from wheelchair_gym.evaluation.discrimination import check_scenarios
+    from wheelchair_gym.evaluation.report import header, load_report
+
+    report = load_report(Path(args.report))
+    metrics = _table_metrics(args)
+    checks = check_scenarios(report, metrics)
+    table = Table(
+        title=f"{report['suite']}: policy pairs whose 95 % intervals (IQM over a scenario's seeds) "
+        "do not overlap"
+    )
+    table.add_column("scenario")
+    table.add_column("policies", justify="right")
+    for m in metrics:
+        table.add_column(header(m), justify="right")
+    table.add_column("separates")
+    for c in checks:
+        cells = [f"{v[0]}/{v[1]}" if v else "—" for v in (c.separated[m] for m in metrics)]
+        verdict = (
+            "[red]nothing[/red]"
+            if c.separates_nothing
+            else "n/a (one seed)"
+            if not c.checked
+            else "yes"
+        )
+        table.add_row(escape(c.scenario), str(len(c.policies)), *cells, verdict)
+    console.print(table)
+    idle = [c.scenario for c in checks if c.separates_nothing]
+    unchecked = [c.scenario for c in checks if not c.checked]
+    if idle:
+        console.print(
+            escape(
+                f"{len(idle)} of {len(checks)} scenarios separate nothing on "
+                f"{', '.join(metrics)}: {', '.join(idle)}"
+            ),
+            soft_wrap=True,
+        )
+    elif len(unchecked) < len(checks):
+        console.print("every checked scenario separates at least one pair of policies")
+    if unchecked:
+        console.print(
+            escape(
+                f"{len(unchecked)} scenario(s) have one seed per policy, so no intervals: "
+                f"{', '.join(unchecked)}; give them two or more seeds to check them"
+            ),
+            soft_wrap=True,
+        )
     return 0
 
 
@@ -410,8 +482,22 @@ def build_parser() -> argparse.ArgumentParser:
     tab.add_argument(
         "--pool", action="store_true", help="one row per controller over all chosen episodes"
     )
+    tab.add_argument(
+        "--aggregate",
+        action="store_true",
+        help="one row per policy: IQM with stratified-bootstrap 95 %% intervals, the score "
+        "normalised against --baseline and the probability of beating it",
+    )
+    tab.add_argument("--baseline", default="2tsm", help="the policy scores are normalised by")
     tab.add_argument("--markdown", action="store_true", help="GitHub Markdown (for the README)")
     tab.set_defaults(func=cmd_table)
+
+    chk = sub.add_parser(
+        "suite-check", help="list the scenarios of a report that tell no two policies apart"
+    )
+    chk.add_argument("--report", required=True, help="report.json")
+    chk.add_argument("--metrics", type=_list_arg, help="metrics to check, comma-separated")
+    chk.set_defaults(func=cmd_suite_check)
 
     from wheelchair_gym.training.cli import register_cli
 

@@ -13,6 +13,7 @@ from wheelchair_gym.evaluation.policies import PolicySpec
 from wheelchair_gym.evaluation.records import EpisodeRecord
 from wheelchair_gym.evaluation.report import build_report, git_revision, write_report
 from wheelchair_gym.evaluation.runner import Task, episode_revisions, run_suite, tasks_for
+from wheelchair_gym.evaluation.statistics import aggregate
 from wheelchair_gym.evaluation.suites import Suite
 
 
@@ -58,6 +59,7 @@ def evaluate(
             "episode_git_revisions": episode_revisions(tasks, out_dir),
         },
     )
+    report["aggregate"] = aggregate(report)
     paths = write_report(report, out_dir)
     figs = {}
     if figures:

@@ -8,8 +8,11 @@ A report is a JSON object::
                  "pairs": [{"controller", "scenario", "n", "seeds", "mean": {...}, "std": {...}}]}}
 
 ``results`` are sorted by (controller, scenario, seed). ``std`` is the sample standard deviation
-over seeds (``ddof=1``), 0.0 for a single seed. Everything that reads a report back (tables, gate)
-recomputes the summary from ``results``, so a hand-edited summary cannot disagree with them.
+over seeds (``ddof=1``), 0.0 for a single seed. The evaluator adds an ``aggregate`` section, the
+statistics of :mod:`wheelchair_gym.evaluation.statistics` (docs/architecture.md §6); reports
+without it load as well. Everything that reads a report back (tables, gate, suite check)
+recomputes the summary and the aggregate from ``results``, so a hand-edited summary cannot
+disagree with them.
 """
 
 from __future__ import annotations
@@ -309,3 +312,106 @@ def markdown_table(
             "| " + " | ".join([_md_escape(scenario), _md_escape(controller), str(n), *shown]) + " |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _interval_cell(est: dict | None, key: str = "iqm") -> str:
+    """``"value [low, high]"`` to 3 significant digits; the value alone without an interval."""
+    if est is None:
+        return "—"
+    if est["ci_low"] is None:
+        return f"{est[key]:.3g}"
+    return f"{est[key]:.3g} [{est['ci_low']:.3g}, {est['ci_high']:.3g}]"
+
+
+def aggregate_sections(
+    report: dict, metrics: Sequence[str] = DEFAULT_TABLE_METRICS, baseline: str | None = None
+) -> list[tuple[str, list[str], list[list[str]]]]:
+    """The aggregate tables (docs/architecture.md §6), recomputed from the report's results:
+    ``[(title, header, rows)]`` for the IQM over all episodes, the IQM of the score normalised
+    against ``baseline`` and the probability of beating it; one row per policy, cells
+    ``"value [95 % interval]"`` (the mean, a rate, for success and tipped)."""
+    from wheelchair_gym.evaluation.metrics import RATE_METRICS
+    from wheelchair_gym.evaluation.statistics import BASELINE, aggregate
+
+    baseline = baseline or BASELINE
+    agg = aggregate(report, baseline)
+    policies = agg["policies"]
+    lead = ["policy", "episodes", "scenarios"]
+
+    def rows(cell) -> list[list[str]]:
+        out = []
+        for policy, e in policies.items():
+            cells = [cell(e["metrics"].get(m), m, e["n_scenarios"]) for m in metrics]
+            out.append([policy, str(e["n_episodes"]), str(e["n_scenarios"]), *cells])
+        return out
+
+    def raw(entry, metric, _):
+        if entry is None:
+            return "—"
+        if metric in RATE_METRICS:
+            return _interval_cell(entry["rate"], "value")
+        return _interval_cell(entry)
+
+    def against_baseline(key):
+        def cell(entry, metric, n_scenarios):
+            est = None if entry is None else entry[key]
+            if est is None:
+                return "—"
+            text = _interval_cell(est, "p" if key == "improvement" else "iqm")
+            fewer = est["n_scenarios"] != n_scenarios  # the baseline lacks some scenarios
+            return f"{text} ({est['n_scenarios']} scenarios)" if fewer else text
+
+        return cell
+
+    heads = [header(m) for m in metrics]
+    missing = "" if baseline in policies else f" (no {baseline} in the report)"
+    return [
+        (
+            "IQM over all episodes [95 % stratified-bootstrap CI]; success, tipped: the rate",
+            lead + heads,
+            rows(raw),
+        ),
+        (
+            f"score normalised by {baseline}'s mean on each scenario: IQM [95 % CI]" + missing,
+            lead + heads,
+            rows(against_baseline("normalised")),
+        ),
+        (
+            f"probability of beating {baseline} on the same scenario [95 % CI]" + missing,
+            lead + heads,
+            rows(against_baseline("improvement")),
+        ),
+    ]
+
+
+def aggregate_tables(
+    report: dict, metrics: Sequence[str] = DEFAULT_TABLE_METRICS, baseline: str | None = None
+) -> list[Table]:
+    """:func:`aggregate_sections` as Rich tables."""
+    rev = report.get("git_revision") or "no git revision"
+    tables = []
+    for title, head, rows in aggregate_sections(report, metrics, baseline):
+        table = Table(title=f"{report['suite']} ({rev}): {title}")
+        for i, h in enumerate(head):
+            table.add_column(h, justify="left" if i == 0 else "right")
+        for row in rows:
+            table.add_row(*row)
+        tables.append(table)
+    return tables
+
+
+def aggregate_markdown(
+    report: dict, metrics: Sequence[str] = DEFAULT_TABLE_METRICS, baseline: str | None = None
+) -> str:
+    """:func:`aggregate_sections` as GitHub Markdown tables, each under its title."""
+    parts = []
+    for title, head, rows in aggregate_sections(report, metrics, baseline):
+        lines = [
+            f"**{_md_escape(title)}**",
+            "",
+            "| " + " | ".join(head) + " |",
+            "|" + "|".join([":--", *(["--:"] * (len(head) - 1))]) + "|",
+        ]
+        lines += ["| " + " | ".join(_md_escape(c) for c in row) + " |" for row in rows]
+        parts.append("\n".join(lines) + "\n")
+    return "\n".join(parts)

@@ -204,7 +204,6 @@ def aggregate(report: dict, baseline: str = BASELINE) -> dict:
     values = episode_values(report)
     base = values.get(baseline, {})
     policies: dict[str, dict] = {}
-    scenarios: dict[str, dict] = {}
     for policy, by_metric in values.items():
         entries = {}
         for metric in metric_order(by_metric):
@@ -223,10 +222,6 @@ def aggregate(report: dict, baseline: str = BASELINE) -> dict:
             if metric in RATE_METRICS:
                 entry["rate"] = mean_interval(strata, key)
             entries[metric] = entry
-            for scenario, v in strata.items():
-                scenarios.setdefault(scenario, {}).setdefault(policy, {})[metric] = iqm_interval(
-                    {scenario: v}, (*key, scenario)
-                )
         rows = [r for r in report["results"] if r["controller"] == policy]
         policies[policy] = {
             "n_episodes": len(rows),
@@ -246,5 +241,29 @@ def aggregate(report: dict, baseline: str = BASELINE) -> dict:
             "docs": "docs/architecture.md §6",
         },
         "policies": policies,
-        "scenarios": {s: scenarios[s] for s in sorted(scenarios)},
+        "scenarios": scenario_intervals(values),
     }
+
+
+def scenario_intervals(
+    values: dict[str, dict[str, Strata]], metrics: Sequence[str] | None = None
+) -> dict[str, dict[str, dict[str, dict]]]:
+    """``{scenario: {policy: {metric: {"iqm", "ci_low", "ci_high"}}}}`` over each scenario's
+    seeds, from :func:`episode_values`; every metric, or only ``metrics``."""
+    out: dict[str, dict[str, dict[str, dict]]] = {}
+    for policy, by_metric in values.items():
+        for metric in metric_order(by_metric):
+            if metrics is not None and metric not in metrics:
+                continue
+            for scenario, v in by_metric[metric].items():
+                out.setdefault(scenario, {}).setdefault(policy, {})[metric] = iqm_interval(
+                    {scenario: v}, (policy, metric, scenario)
+                )
+    return {s: out[s] for s in sorted(out)}
+
+
+def aggregate_of(report: dict) -> dict:
+    """The report's stored ``aggregate`` section, or (for a report written before there was one)
+    :func:`aggregate` computed from its results."""
+    stored = report.get("aggregate")
+    return stored if isinstance(stored, dict) and "policies" in stored else aggregate(report)
