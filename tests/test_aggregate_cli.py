@@ -49,6 +49,13 @@ def test_the_evaluator_writes_the_aggregate(tiny_report):
     assert aggregate(load_report(tiny_report)) == agg
 
 
+def test_the_page_shows_the_aggregate_tables_intervals_and_profiles(tiny_report):
+    page = (tiny_report.parent / "index.html").read_text()
+    assert "<h2>Aggregate</h2>" in page and "probability of beating 2tsm" in page
+    assert 'alt="interval_estimates.png"' in page and 'alt="performance_profiles.png"' in page
+    assert "<h2>aggregate statistics</h2>" in page
+
+
 def test_table_aggregate_prints_one_row_per_policy(tiny_report, capsys):
     argv = ["table", "--report", str(tiny_report), "--aggregate", "--markdown"]
     assert main(argv) == 0

@@ -138,7 +138,8 @@ def test_report_csv_html_and_figures(suite, tmp_path):
     assert pair["n"] == 2 and set(pair["std"]) == set(METRIC_NAMES)
     assert len(out.report_csv.read_text().splitlines()) == 1 + 6
     page = out.html.read_text()
-    assert page.count("data:image/png;base64,") == 1 + 3 * 2 and "lab-left" in page
+    # the overview, the two aggregate figures (intervals, profiles), three per scenario
+    assert page.count("data:image/png;base64,") == 1 + 2 + 3 * 2 and "lab-left" in page
     for paths in out.figures.values():
         for path in paths:
             assert path.stat().st_size > 5000

@@ -2,8 +2,10 @@
 
 Per scenario: every controller's path over the reference, wheel torques per controller, and
 v / w errors per controller; plus one overview chart of metrics (grouped bars, controllers x
-scenarios). Headless: figures are built with :class:`matplotlib.figure.Figure` (Agg canvas, no
-pyplot state, no window) and written atomically.
+scenarios) and the aggregate statistics (interval estimates and performance profiles of the
+scores normalised against the baseline, docs/architecture.md §6). Headless: figures are built
+with :class:`matplotlib.figure.Figure` (Agg canvas, no pyplot state, no window) and written
+atomically.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from wheelchair_gym.evaluation import statistics
 from wheelchair_gym.evaluation.records import EpisodeRecord
 from wheelchair_gym.evaluation.report import direction, pairs_of
 from wheelchair_gym.io import save_atomic
@@ -23,6 +26,10 @@ from wheelchair_gym.io import save_atomic
 OVERVIEW = "all scenarios"
 """Key of the metric-overview figures in :func:`write_figures`' result (scenarios use theirs)."""
 OVERVIEW_METRICS = ("rmse_pos", "tv_torque")
+AGGREGATE = "aggregate statistics"
+"""Key of the interval-estimate and performance-profile figures in :func:`write_figures`."""
+AGGREGATE_METRICS = ("iae_v", "iae_w", "rmse_pos", "tv_torque")
+PROFILE_POINTS = 101
 DPI = 110
 
 
@@ -188,23 +195,140 @@ def plot_metric_bars(
     return _save(fig, path)
 
 
+def _panels(n: int, width: float, height: float) -> tuple[Figure, list]:
+    cols = min(n, 2)
+    rows = math.ceil(n / cols)
+    fig = Figure(figsize=(width * cols, height * rows), layout="constrained")
+    axes = list(fig.subplots(rows, cols, squeeze=False).ravel())
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    return fig, axes[:n]
+
+
+def _wide_range(values: Sequence[float]) -> bool:
+    """Positive values spanning more than a factor of 20: drawn on a log scale."""
+    finite = [v for v in values if v is not None and math.isfinite(v)]
+    return bool(finite) and min(finite) > 0 and max(finite) / min(finite) > 20
+
+
+def plot_interval_estimates(
+    report: dict, path: Path, metrics: Sequence[str] = AGGREGATE_METRICS
+) -> Path:
+    """One panel per metric: each policy's IQM of the normalised score (a dot) and its 95 %
+    stratified-bootstrap interval (a bar); the baseline at 1 (dashed)."""
+    agg = statistics.aggregate_of(report)
+    baseline = agg["method"]["baseline"]
+    policies = sorted(agg["policies"])
+    colors = _colors(policies)
+    fig, axes = _panels(len(metrics), 5.0, 0.9 + 0.35 * len(policies))
+    for ax, metric in zip(axes, metrics, strict=True):
+        shown = []
+        for y, policy in enumerate(policies):
+            entry = agg["policies"][policy]["metrics"].get(metric) or {}
+            est = entry.get("normalised")
+            if est is None:
+                continue
+            low = est["ci_low"] if est["ci_low"] is not None else est["iqm"]
+            high = est["ci_high"] if est["ci_high"] is not None else est["iqm"]
+            ax.plot(
+                [low, high], [y, y], lw=5, color=colors[policy], alpha=0.6, solid_capstyle="butt"
+            )
+            ax.plot(est["iqm"], y, "o", color="k", ms=3)
+            shown += [low, high]
+        ax.axvline(1.0, color="0.4", lw=0.8, ls="--")
+        if _wide_range(shown):
+            ax.set_xscale("log")
+        ax.set_yticks(range(len(policies)), policies, fontsize=8)
+        ax.set_ylim(-0.7, len(policies) - 0.3)
+        better = {-1: "lower is better", 1: "higher is better"}.get(direction(metric), "")
+        ax.set_title(f"{metric} / {baseline}'s mean ({better})", fontsize=9)
+        ax.set_xlabel("IQM of the normalised score, 95 % CI", fontsize=8)
+        ax.grid(alpha=0.3, axis="x")
+    return _save(fig, path)
+
+
+def plot_performance_profiles(
+    report: dict, path: Path, metrics: Sequence[str] = AGGREGATE_METRICS
+) -> Path:
+    """One panel per metric: for each policy, the share of its episodes whose normalised score
+    is at least as good as tau (at most tau where lower is better), with its pointwise 95 %
+    stratified-bootstrap band; the higher curve is the better policy."""
+    agg = statistics.aggregate_of(report)
+    baseline = agg["method"]["baseline"]
+    values = statistics.episode_values(report)
+    base = values.get(baseline, {})
+    colors = _colors(values)
+    fig, axes = _panels(len(metrics), 5.0, 3.4)
+    for ax, metric in zip(axes, metrics, strict=True):
+        norm = {
+            p: statistics.normalised(by_m.get(metric, {}), base.get(metric, {}))
+            for p, by_m in values.items()
+        }
+        norm = {p: n for p, n in norm.items() if n}
+        pooled = np.concatenate([v for n in norm.values() for v in n.values()] or [np.ones(1)])
+        wide = _wide_range([pooled.min(), pooled.max()])
+        lo, hi = pooled.min(), pooled.max()
+        taus = np.geomspace(lo, hi, PROFILE_POINTS) if wide else np.linspace(lo, hi, PROFILE_POINTS)
+        up = direction(metric) > 0
+        for policy, strata in norm.items():
+            share, low, high = statistics.performance_profile(strata, taus, up, (policy, metric))
+            ax.plot(taus, share, lw=1.2, color=colors[policy], label=policy)
+            if low is not None:
+                ax.fill_between(taus, low, high, color=colors[policy], alpha=0.2, lw=0)
+        ax.axvline(1.0, color="0.4", lw=0.8, ls="--")
+        if wide:
+            ax.set_xscale("log")
+        sign = ">=" if up else "<="
+        ax.set_title(f"{metric} / {baseline}'s mean", fontsize=9)
+        ax.set_xlabel("tau (normalised score)", fontsize=8)
+        ax.set_ylabel(f"share of episodes with score {sign} tau", fontsize=8)
+        ax.set_ylim(-0.02, 1.02)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    return _save(fig, path)
+
+
+def aggregate_figures(
+    report: dict, out_dir: Path, metrics: Sequence[str] = AGGREGATE_METRICS
+) -> list[Path]:
+    """The interval estimates and the performance profiles of ``metrics``; none when the
+    report has no baseline to normalise against or none of the metrics."""
+    agg = statistics.aggregate_of(report)
+    present = [
+        m
+        for m in metrics
+        if any((e["metrics"].get(m) or {}).get("normalised") for e in agg["policies"].values())
+    ]
+    if not present:
+        return []
+    out_dir = Path(out_dir)
+    return [
+        plot_interval_estimates(report, out_dir / "interval_estimates.png", present),
+        plot_performance_profiles(report, out_dir / "performance_profiles.png", present),
+    ]
+
+
 def write_figures(
     records: Iterable[EpisodeRecord],
     report: dict | None,
     out_dir: Path,
     overview_metrics: Sequence[str] = OVERVIEW_METRICS,
 ) -> dict[str, list[Path]]:
-    """All figures: per scenario from ``records``, plus (given a report) the metric overview
-    under the key :data:`OVERVIEW`, first. Ready for
-    :func:`wheelchair_gym.evaluation.html.write_html`."""
+    """All figures: per scenario from ``records``, plus (given a report) the aggregate
+    statistics under the key :data:`AGGREGATE` and the metric overview under :data:`OVERVIEW`,
+    first. Ready for :func:`wheelchair_gym.evaluation.html.write_html`."""
     out_dir = Path(out_dir)
     figures: dict[str, list[Path]] = {}
     if report is not None and report["results"]:
+        summary = aggregate_figures(report, out_dir)
+        if summary:
+            figures[AGGREGATE] = summary
         figures[OVERVIEW] = [
             plot_metric_bars(report, out_dir / "overview_metrics.png", overview_metrics)
         ]
     per_scenario = scenario_figures(records, out_dir)
-    if OVERVIEW in per_scenario:
-        raise ValueError(f"a scenario may not be called {OVERVIEW!r}: that key holds the overview")
+    for key in (OVERVIEW, AGGREGATE):
+        if key in per_scenario:
+            raise ValueError(f"a scenario may not be called {key!r}: that key holds a summary")
     figures.update(per_scenario)
     return figures

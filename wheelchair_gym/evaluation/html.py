@@ -1,5 +1,5 @@
-"""A self-contained HTML page of a suite run: the results table, the figures (embedded as base64
-PNG, so the one file can be mailed or archived) and the metric definitions."""
+"""A self-contained HTML page of a suite run: the aggregate tables, the results table, the figures
+(embedded as base64 PNG, so the one file can be mailed or archived) and the metric definitions."""
 
 from __future__ import annotations
 
@@ -9,7 +9,12 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from wheelchair_gym.evaluation import metrics
-from wheelchair_gym.evaluation.report import DEFAULT_TABLE_METRICS, header, table_rows
+from wheelchair_gym.evaluation.report import (
+    DEFAULT_TABLE_METRICS,
+    aggregate_sections,
+    header,
+    table_rows,
+)
 from wheelchair_gym.io import write_text_atomic
 
 STYLE = """
@@ -63,6 +68,32 @@ def results_html(report: dict, table_metrics: Sequence[str] = DEFAULT_TABLE_METR
     return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>"
 
 
+def aggregate_html(report: dict, table_metrics: Sequence[str] = DEFAULT_TABLE_METRICS) -> str:
+    """The aggregate tables (docs/architecture.md §6), from the report's ``aggregate`` section
+    (computed from its results when it has none); empty for a report without episodes."""
+    from wheelchair_gym.evaluation.statistics import aggregate_of
+
+    if not report["results"]:
+        return ""
+    parts = []
+    sections = aggregate_sections(report, table_metrics, computed=aggregate_of(report))
+    for title, head, rows in sections:
+        ths = "".join(f"<th>{html.escape(h)}</th>" for h in head)
+        trs = "".join(
+            "<tr><td>"
+            + html.escape(row[0])
+            + "</td>"
+            + "".join(f'<td class="num">{html.escape(c)}</td>' for c in row[1:])
+            + "</tr>"
+            for row in rows
+        )
+        parts.append(
+            f"<h3>{html.escape(title)}</h3><table><thead><tr>{ths}</tr></thead>"
+            f"<tbody>{trs}</tbody></table>"
+        )
+    return "<h2>Aggregate</h2>" + "".join(parts)
+
+
 def write_html(
     report: dict,
     figures: Mapping[str, Sequence[Path]],
@@ -80,6 +111,7 @@ def write_html(
         f"<style>{STYLE}</style></head><body><h1>{html.escape(title)}</h1>"
         f"<p>git revision {html.escape(str(report.get('git_revision')))}, created "
         f"{html.escape(str(report.get('created')))}, {len(report['results'])} episodes.</p>"
+        f"{aggregate_html(report, table_metrics)}"
         f"<h2>Results</h2>{results_html(report, table_metrics)}{sections}"
         f"<h2>Metrics</h2>{_metric_definitions()}</body></html>\n"
     )

@@ -324,17 +324,21 @@ def _interval_cell(est: dict | None, key: str = "iqm") -> str:
 
 
 def aggregate_sections(
-    report: dict, metrics: Sequence[str] = DEFAULT_TABLE_METRICS, baseline: str | None = None
+    report: dict,
+    metrics: Sequence[str] = DEFAULT_TABLE_METRICS,
+    baseline: str | None = None,
+    computed: dict | None = None,
 ) -> list[tuple[str, list[str], list[list[str]]]]:
     """The aggregate tables (docs/architecture.md §6), recomputed from the report's results:
     ``[(title, header, rows)]`` for the IQM over all episodes, the IQM of the score normalised
     against ``baseline`` and the probability of beating it; one row per policy, cells
-    ``"value [95 % interval]"`` (the mean, a rate, for success and tipped)."""
+    ``"value [95 % interval]"`` (the mean, a rate, for success and tipped). ``computed``: an
+    aggregate section already computed for this report (its baseline is used)."""
     from wheelchair_gym.evaluation.metrics import RATE_METRICS
     from wheelchair_gym.evaluation.statistics import BASELINE, aggregate
 
-    baseline = baseline or BASELINE
-    agg = aggregate(report, baseline)
+    agg = computed if computed is not None else aggregate(report, baseline or BASELINE)
+    baseline = agg["method"]["baseline"]
     policies = agg["policies"]
     lead = ["policy", "episodes", "scenarios"]
 
