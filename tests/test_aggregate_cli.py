@@ -117,10 +117,13 @@ def test_suite_check_says_when_a_report_cannot_be_checked(tmp_path, capsys):
 
 
 def test_gate_and_tables_read_old_reports_without_an_aggregate(tiny_report, tmp_path, capsys):
-    committed = ROOT / "baselines" / "ci.json"
-    assert "aggregate" not in json.loads(committed.read_text())
-    assert main(["gate", "--report", str(committed), "--baseline", str(committed)]) == 0
-    assert main(["table", "--report", str(committed), "--aggregate", "--markdown"]) == 0
+    # the committed baseline as a report of before the aggregate section existed
+    committed = json.loads((ROOT / "baselines" / "ci.json").read_text())
+    committed.pop("aggregate", None)
+    before = tmp_path / "before.json"
+    before.write_text(json.dumps(committed))
+    assert main(["gate", "--report", str(before), "--baseline", str(before)]) == 0
+    assert main(["table", "--report", str(before), "--aggregate", "--markdown"]) == 0
     assert "IQM over all episodes" in capsys.readouterr().out
     # a new report (with its aggregate) gated against itself and against an old-style copy
     old = json.loads(tiny_report.read_text())

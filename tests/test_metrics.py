@@ -114,3 +114,55 @@ def test_gate_value_compares_signed_errors_by_magnitude():
 def test_bad_signal_shapes_are_rejected_with_the_shapes():
     with pytest.raises(ValueError, match="shape"):
         metrics.iae(T, np.ones(3))
+
+
+def test_slip_ratio_counts_the_steps_with_a_slipping_wheel():
+    """R = 0.1 m, L = 0.25 m: rolling without slip at v = 0.5 m/s, w = 0.4 rad/s means wheel
+    speeds (0.5 +- 0.1) / 0.1 rad/s; the right wheel 20 % faster on half the steps slips there."""
+    n = T.size
+    velocity = np.tile([0.5, 0.4], (n, 1))
+    rolling = np.tile([6.0, 4.0], (n, 1))
+    geometry = dict(wheel_radius=0.1, half_track=0.25, velocity=velocity)
+    assert metrics.slip_ratio(_record(wheel_speed=rolling, **geometry)) == 0.0
+    spinning = rolling.copy()
+    spinning[: n // 2, 0] *= 1.2
+    assert metrics.slip_ratio(_record(wheel_speed=spinning, **geometry)) == pytest.approx(
+        (n // 2) / n
+    )
+    creeping = rolling.copy()
+    creeping[:, 1] *= 1.05  # 5 % creep is below the 10 % threshold
+    assert metrics.slip_ratio(_record(wheel_speed=creeping, **geometry)) == 0.0
+    still = dict(velocity=np.zeros((n, 2)), wheel_radius=0.1, half_track=0.25)
+    jitter = _record(wheel_speed=np.full((n, 2), 0.02), **still)  # 2 mm/s at standstill
+    assert metrics.slip_ratio(jitter) == 0.0  # below 10 % of the 0.05 m/s floor
+    spin = _record(wheel_speed=np.full((n, 2), 0.3), **still)  # 3 cm/s on the spot
+    assert metrics.slip_ratio(spin) == 1.0
+    assert np.isnan(metrics.slip_ratio(_record()))  # an old record without the geometry
+
+
+def test_termination_reasons_are_metrics():
+    m = metrics.episode_metrics(_record(terminated=True, tipped=False))
+    assert (m["tipped"], m["path_lost"], m["success"]) == (0.0, 1.0, 0.0)
+    m = metrics.episode_metrics(_record(terminated=True, tipped=True))
+    assert (m["tipped"], m["path_lost"]) == (1.0, 0.0)
+
+
+def test_a_chair_on_ice_slips_in_pybullet_and_never_in_the_model():
+    import gymnasium as gym
+
+    import wheelchair_gym  # noqa: F401
+    from wheelchair_gym.evaluation.rollout import zero_action
+    from wheelchair_gym.evaluation.runner import record_episode
+
+    def slip(**kwargs):
+        env = gym.make("wheelchair_gym/WheelchairTrackResidual-v0", episode_length=4.0, **kwargs)
+        try:
+            result, _ = record_episode(env, zero_action(env), 0, "2tsm", "s")
+        finally:
+            env.close()
+        return result.metrics["slip_ratio"]
+
+    icy = dict(floor_friction=0.15, allow_infeasible=True)
+    assert slip(**icy) > 0.5
+    assert slip(backend="analytic") == 0.0
+    assert slip() < 0.1  # a dry floor: only the start-up transients

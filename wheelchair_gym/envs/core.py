@@ -169,6 +169,8 @@ class TrackingCore:
             "max_tracking_error": float(self.max_error),
             "reference_peak_v": float(peak_v),
             "reference_peak_w": float(peak_w),
+            "wheel_radius": float(self.cfg.robot_spec.params.wheel_radius),
+            "half_track": float(self.cfg.robot_spec.params.half_track),
         }
 
     # ---------------------------------------------------------------------------- episodes

@@ -8,6 +8,7 @@ kept by the elementary functions, so each returns one value per trailing index.
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -27,13 +28,15 @@ METRIC_NAMES = (
     "energy_j",
     "peak_torque",
     "min_stability_margin",
+    "slip_ratio",
     "tipped",
+    "path_lost",
     "success",
 )
 """Every metric :func:`episode_metrics` returns, in report order."""
 HIGHER_IS_BETTER = frozenset({"min_stability_margin", "success"})
 LOWER_IS_BETTER = frozenset(METRIC_NAMES) - HIGHER_IS_BETTER
-RATE_METRICS = frozenset({"success", "tipped"})
+RATE_METRICS = frozenset({"success", "tipped", "path_lost"})
 """0/1 per episode: summarised by their mean (a rate) besides the interquartile mean."""
 SIGNED_METRICS = frozenset({"sse_v", "sse_w"})
 """Compared by magnitude (:func:`gate_value`)."""
@@ -119,6 +122,29 @@ def mechanical_energy(t: np.ndarray, torque: np.ndarray, wheel_speed: np.ndarray
     return float(np.trapezoid(np.abs(torque * wheel_speed).sum(axis=1), t))
 
 
+SLIP_THRESHOLD = 0.1
+"""A drive wheel slips when its longitudinal slip exceeds 10 % (``slip_ratio``)."""
+SLIP_MIN_SPEED = 0.05
+"""m/s; the slip's denominator never falls below this (standstill is no slip)."""
+
+
+def slip_ratio(record: EpisodeRecord) -> float:
+    """``slip_ratio``: the share of control steps in which a drive wheel slips, i.e. its
+    longitudinal slip ``(R phi' - u) / max(|R phi'|, |u|, 0.05 m/s)`` exceeds
+    :data:`SLIP_THRESHOLD` in magnitude, ``u = v +- w L`` the ground speed of its contact along
+    the heading from the true body velocities. 0 on the analytic plant (no slip in the model);
+    nan for a record without the robot's geometry (recorded before it was stored)."""
+    R, L = record.wheel_radius, record.half_track
+    if not (math.isfinite(R) and math.isfinite(L)):
+        return math.nan
+    v, w = record.velocity[:, 0], record.velocity[:, 1]
+    ground = np.stack([v + w * L, v - w * L], -1)
+    rolled = R * record.wheel_speed
+    scale = np.maximum(np.maximum(np.abs(rolled), np.abs(ground)), SLIP_MIN_SPEED)
+    slipping = (np.abs(rolled - ground) / scale > SLIP_THRESHOLD).any(axis=1)
+    return float(slipping.mean())
+
+
 def episode_metrics(record: EpisodeRecord) -> dict[str, float]:
     """Every metric of :data:`METRIC_NAMES` for one recorded episode.
 
@@ -126,7 +152,8 @@ def episode_metrics(record: EpisodeRecord) -> dict[str, float]:
     sample held from the episode's start (so its integrals cover one control period).
     ``success`` is 1 when the episode ran to its time limit (no tip-over, path never lost) and
     the position error over its last :data:`SUCCESS_WINDOW_S` seconds stayed below
-    :data:`SUCCESS_POS_TOL_M`; else 0. ``tipped`` is 1 when it ended by tipping over.
+    :data:`SUCCESS_POS_TOL_M`; else 0. ``tipped`` is 1 when it ended by tipping over,
+    ``path_lost`` when it ended by losing the path (the two ``termination_reason`` values).
     """
     if record.t.size == 1:  # ended at its first step: its one sample held from the start
         record = replace(
@@ -152,7 +179,9 @@ def episode_metrics(record: EpisodeRecord) -> dict[str, float]:
         "energy_j": mechanical_energy(t, record.torque, record.wheel_speed),
         "peak_torque": float(np.abs(record.torque).max()),
         "min_stability_margin": float(record.margin.min()),
+        "slip_ratio": slip_ratio(record),
         "tipped": float(record.tipped),
+        "path_lost": float(record.terminated and not record.tipped),
         "success": float(success),
     }
     return {name: values[name] for name in METRIC_NAMES}

@@ -8,6 +8,7 @@ from it alone, so a saved record can be re-scored or re-plotted later.
 from __future__ import annotations
 
 import json
+import math
 import zipfile
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -35,6 +36,9 @@ class EpisodeRecord:
     :param tipped: it ended because the robot tipped.
     :param torque_limit: N m, the robot's limit (for normalised metrics).
     :param max_tracking_error: m, the env's path-loss distance.
+    :param wheel_radius: m, the robot's drive-wheel radius (for the wheel slip; nan in records
+        written before it was stored).
+    :param half_track: m, its half track (likewise).
     """
 
     controller: str
@@ -52,6 +56,8 @@ class EpisodeRecord:
     tipped: bool
     torque_limit: float
     max_tracking_error: float
+    wheel_radius: float = math.nan
+    half_track: float = math.nan
 
     @property
     def dt(self) -> float:

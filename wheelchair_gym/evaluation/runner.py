@@ -131,6 +131,8 @@ def record_episode(
         tipped=bool(episode.last["tipped"]),
         torque_limit=episode.reset_info["torque_limit"],
         max_tracking_error=episode.reset_info["max_tracking_error"],
+        wheel_radius=episode.reset_info["wheel_radius"],
+        half_track=episode.reset_info["half_track"],
     )
     return EpisodeResult(controller, scenario, seed, episode_metrics(record)), record
 
