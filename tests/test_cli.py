@@ -292,3 +292,24 @@ def test_workers_die_with_a_killed_parent(evaluation):
     while any(_running(w) for w in workers) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not any(_running(w) for w in workers)
+
+
+def test_reused_episodes_of_another_revision_are_flagged(tmp_path, capsys, monkeypatch):
+    """A resumed run whose episodes were recorded by another git revision says so: their
+    settings match, so they are reused, but a change of the code is not in them."""
+    suite = tmp_path / "s.yaml"
+    suite.write_text(TINY_SUITE)
+    argv = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--out", str(tmp_path)]
+    monkeypatch.setattr(runner, "git_revision", lambda: "0ld0ld0")
+    assert main(argv) == 0
+    monkeypatch.undo()
+    capsys.readouterr()
+    assert main(argv) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    from wheelchair_gym.evaluation.report import git_revision
+
+    if git_revision() is None:  # outside a checkout there is nothing to compare
+        assert "recorded by git revision" not in text
+    else:
+        assert "recorded by git revision(s) ['0ld0ld0']" in text and "to run them again" in text
+        assert main(argv) == 0  # the same episodes, still flagged until they are run again

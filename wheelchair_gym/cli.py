@@ -222,9 +222,29 @@ def _run_evaluation(args, console: Console, policies) -> int:
         console.print("run the same command again to resume")
         return 130
     console.print(results_table(out.report, metrics))
+    stale = _stale_revisions(out.report)
+    if stale:
+        console.print(
+            "[yellow]warning:[/yellow] "
+            + escape(
+                f"episodes in {args.out} were recorded by git revision(s) {stale}, not the "
+                f"current {out.report['git_revision']}; they were reused because their settings "
+                f"match, so a change of the code since is not in them: delete "
+                f"{Path(args.out) / 'episodes'} to run them again"
+            ),
+            soft_wrap=True,
+        )
     console.print(escape(f"report: {out.report_json}  (CSV {out.report_csv})"))
     console.print(escape(f"HTML page with the figures: {out.html}"))
     return 0
+
+
+def _stale_revisions(report: dict) -> list[str]:
+    """The git revisions of reused episodes other than the report's own (none outside a
+    checkout)."""
+    current = report.get("git_revision")
+    found = report.get("extra", {}).get("episode_git_revisions", [])
+    return [] if current is None else sorted(r for r in found if r and r != current)
 
 
 def _table_metrics(args) -> tuple[str, ...]:
