@@ -43,6 +43,7 @@ bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_real_plant.py
 	$(BIN)/python benchmarks/bench_suite.py
 	$(BIN)/python benchmarks/bench_training.py
+	$(BIN)/python benchmarks/profile_env.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check wheelchair_gym tests benchmarks tools
