@@ -324,3 +324,34 @@ def test_terrain_is_drawn_in_renders():
             w.close()
     changed = np.abs(frames[0] - frames[1]).sum(-1) > 30
     assert changed.mean() > 0.01
+
+
+def test_a_turned_ramp_is_the_same_ramp_crossed_along_its_yaw():
+    """The 1:12 ramp turned by 90 deg (its foot at y = 1 m, rising along +y), the chair facing
+    +y: the same rise and gradient as the unturned one crossed along +x."""
+    ramp = {"type": "ramp", "x0": 0.0, "y0": 1.0, "yaw": math.pi / 2, "length": 2.4,
+            "rise": 0.2, "transition": 0.3}  # fmt: skip
+    w = PybulletWorld(CHAIR.params, physics_dt=1e-3)
+    try:
+        w.reset(CHAIR.payload_range.nominal, terrain=[ramp], pose=(0.0, 0.0, math.pi / 2))
+        c, rid, wheel = w.client, w.robot_id, w._drive[0]
+        z0 = c.getLinkState(rid, wheel)[0][2]
+        w.apply_wheel_torques(np.array([25.0, 25.0]))
+        ys, pitch = [], []
+        for _ in range(12_000):
+            w.step()
+            s = w.state()
+            ys.append(s.pose[1])
+            pitch.append(s.pitch)
+            if s.pose[1] > 4.5:
+                break
+        rise = c.getLinkState(rid, wheel)[0][2] - z0
+        x_drift = abs(s.pose[0])
+    finally:
+        w.close()
+    ys, pitch = np.array(ys), np.array(pitch)
+    assert ys[-1] > 4.5 and rise == pytest.approx(0.2, abs=RISE_TOL)
+    on_slope = (ys > 1.5) & (ys < 2.6)
+    assert on_slope.sum() > 50
+    np.testing.assert_allclose(pitch[on_slope], -math.atan(1 / 12), atol=math.radians(0.05))
+    assert x_drift < 0.01  # straight across it, as along x
