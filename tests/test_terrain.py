@@ -355,3 +355,27 @@ def test_a_turned_ramp_is_the_same_ramp_crossed_along_its_yaw():
     assert on_slope.sum() > 50
     np.testing.assert_allclose(pitch[on_slope], -math.atan(1 / 12), atol=math.radians(0.05))
     assert x_drift < 0.01  # straight across it, as along x
+
+
+def test_a_bump_on_a_1_in_12_slope_lifts_the_wheel_by_its_height_normal_to_the_floor():
+    """Features sit on the (tilted-gravity) floor: climbing a 1:12 slope, the wheel crossing a
+    2 cm bump rises 2 cm along the floor's normal, as on the flat."""
+    bump = {"type": "bump", "x": 1.0, "height": 0.02, "depth": 0.3}
+    w = PybulletWorld(CHAIR.params, physics_dt=1e-3)
+    try:
+        w.reset(CHAIR.payload_range.nominal, terrain=[bump], slope=math.atan(1 / 12))
+        c, rid, wheel = w.client, w.robot_id, w._drive[0]
+        z0 = c.getLinkState(rid, wheel)[0][2]
+        w.apply_wheel_torques(np.array([40.0, 40.0]))  # up the slope
+        rise, x = [], 0.0
+        for _ in range(12_000):
+            w.step()
+            x = w.state().pose[0]
+            rise.append(c.getLinkState(rid, wheel)[0][2] - z0)
+            if x > 1.5:
+                break
+    finally:
+        w.close()
+    rise = np.array(rise)
+    assert x > 1.5, "the chair did not climb over the bump"
+    assert np.sum(np.abs(rise - 0.02) < RISE_TOL) > 20
