@@ -379,3 +379,15 @@ def test_a_bump_on_a_1_in_12_slope_lifts_the_wheel_by_its_height_normal_to_the_f
     rise = np.array(rise)
     assert x > 1.5, "the chair did not climb over the bump"
     assert np.sum(np.abs(rise - 0.02) < RISE_TOL) > 20
+
+
+def test_driving_off_a_platform_drops_the_wheel_back_to_the_floor():
+    """A 2 cm platform 0.8 m long: the chair climbs it and drives off its far end (a kerb
+    down); the drive wheel ends on the floor again and the chair stays upright."""
+    platform = {"type": "step", "x": 1.0, "height": 0.02, "length": 0.8}
+    rise, xs, pitch = drive_over(CHAIR, [platform], 25.0, until_x=2.6)
+    assert xs[-1] > 2.6
+    on_top = (xs > 1.1) & (xs < 1.7)
+    assert np.all(np.abs(rise[on_top] - 0.02) < 0.005)  # riding on the platform
+    assert abs(rise[-1]) < RISE_TOL  # down again
+    assert np.abs(pitch).max() < math.radians(5.0)  # a jolt, no tip
