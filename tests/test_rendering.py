@@ -42,7 +42,11 @@ def test_human_render_on_the_analytic_backend_needs_no_display(monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     env = gym.make("wheelchair_gym/DDMRTrack-v0", backend="analytic", render_mode="human")
+    env.reset(seed=0)
+    frame = env.render()  # the plan view, drawn headless
     env.close()
+    assert env.unwrapped.render_mode == "human"
+    assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype.name == "uint8"
 
 
 AGENT = REPO / "wheelchair_gym" / "agents" / "residual_ppo.zip"

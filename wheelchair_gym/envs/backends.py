@@ -97,7 +97,6 @@ class AnalyticBackend:
         self.robot, self.n = robot, n
         self.disturbance, self.drive = disturbance, drive
         self.casters = CasterDrag(robot, n) if casters else None
-        self._caster_force = np.zeros((n, 2))
         self.wheel_angles = np.zeros((n, 2))
         self.wheel_torque = np.zeros((n, 2))
         self.h = control_dt / substeps
@@ -110,6 +109,7 @@ class AnalyticBackend:
         self.plant = AnalyticPlant(self.model, self._push_force, rolling_resistance)
         self.state = initial_state(n, (0.0, 0.0, 0.0))
         self._push = np.zeros((n, 2))
+        self._held = self._push  # the push (and the casters' force) held over a substep
         self._t = np.zeros(n)
         self._qdd = np.zeros((n, 2))
 
@@ -122,7 +122,7 @@ class AnalyticBackend:
     def _push_force(self, tau: float) -> np.ndarray:
         """The generalised disturbance ``tau`` s into the control step (pushes, the casters'
         resistance held over the substep, the sinusoidal disturbance)."""
-        force = self._push if self.casters is None else self._push + self._caster_force
+        force = self._held
         if self.disturbance is None:
             return force
         return force + self.disturbance.batched(self._t + tau)
@@ -160,6 +160,7 @@ class AnalyticBackend:
         fx = c * push[:, 0] + s * push[:, 1]
         fy = -s * push[:, 0] + c * push[:, 1]
         self._push = np.stack([fx, self.cog[:, 0] * fy - self.cog[:, 1] * fx], -1)
+        self._held = self._push
         if self.drive is None:
             for j in range(self.substeps):
                 self.state = self.plant.step(self.state, torque, j * self.h, self.h)
@@ -170,7 +171,8 @@ class AnalyticBackend:
         for j in range(self.substeps):
             wheel = self.drive.step(torque, speeds, self.h)
             if self.casters is not None:
-                self._caster_force = self.casters.step(self.state[:, 3], self.state[:, 4], self.h)
+                caster = self.casters.step(self.state[:, 3], self.state[:, 4], self.h)
+                self._held = self._push + caster  # held over the substep
             self.state = self.plant.step(self.state, wheel, j * self.h, self.h)
             after = self.model.wheel_speeds(self.state[:, 3:5])
             self.wheel_angles += 0.5 * self.h * (speeds + after)  # trapezoid

@@ -246,12 +246,10 @@ class _Platform:
         for k in range(n):
             w.step()
             if k >= n - n_avg:
-                for cp in w.client.getContactPoints(bodyA=w.robot_id):
-                    if cp[3] in links:
-                        total += cp[9]
+                total += self.load(links)
         return total / n_avg if n_avg else 0.0
 
-    def load(self, links: Sequence[int]) -> float:
+    def load(self, links: Sequence[int] | set[int]) -> float:
         """Summed normal force of ``links`` now, N."""
         w = self.world
         return sum(cp[9] for cp in w.client.getContactPoints(bodyA=w.robot_id) if cp[3] in links)
