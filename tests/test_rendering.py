@@ -38,14 +38,16 @@ def test_human_render_without_a_display_raises_instead_of_killing_the_process():
     assert "no display" in out.stdout and "render_mode='rgb_array'" in out.stdout
 
 
-def test_human_render_on_the_analytic_backend_needs_no_display(monkeypatch):
-    monkeypatch.delenv("DISPLAY", raising=False)
-    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    env = gym.make("wheelchair_gym/DDMRTrack-v0", backend="analytic", render_mode="human")
+def test_human_render_needs_pybullet_and_rgb_array_gives_the_plan_view():
+    """``human`` shows PyBullet's GUI window (and ``render()`` returns None, as gymnasium has
+    it); the analytic backend has no window, so it is refused there, and its ``rgb_array`` frame
+    is the plan view."""
+    with pytest.raises(ValueError, match="analytic backend has none: use render_mode='rgb_array'"):
+        gym.make("wheelchair_gym/DDMRTrack-v0", backend="analytic", render_mode="human")
+    env = gym.make("wheelchair_gym/DDMRTrack-v0", backend="analytic", render_mode="rgb_array")
     env.reset(seed=0)
-    frame = env.render()  # the plan view, drawn headless
+    frame = env.render()
     env.close()
-    assert env.unwrapped.render_mode == "human"
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype.name == "uint8"
 
 

@@ -338,6 +338,11 @@ def make_config(**kwargs) -> TrackingConfig:
     choice("action_mode", cfg.action_mode, ACTION_MODES)
     choice("base_controller", cfg.base_controller, CONTROLLER_NAMES)
     choice("render_mode", cfg.render_mode, (None, *RENDER_MODES))
+    if cfg.render_mode == "human" and cfg.backend == "analytic":
+        raise ValueError(
+            "render_mode='human' opens PyBullet's GUI window; the analytic backend has none: "
+            "use render_mode='rgb_array' for its plan view, or backend='pybullet'"
+        )
     if not isinstance(cfg.trajectory_kwargs, dict):
         raise ValueError(f"trajectory_kwargs must be a dict, got {cfg.trajectory_kwargs!r}")
     cfg.make_trajectory()  # raises ValueError naming a bad trajectory kwarg

@@ -205,6 +205,8 @@ class TrackingEnv(gym.Env):
         return res.obs[0], float(res.reward[0]), terminated, truncated, info
 
     def render(self):
+        if self.render_mode == "human":  # PyBullet's GUI window shows the world itself
+            return None
         return self.backend.render(self.core.reference.trajectory, float(self.core.t[0]))
 
     def close(self) -> None:
