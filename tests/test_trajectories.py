@@ -26,11 +26,12 @@ CASES: dict[str, dict[str, object]] = {
     "square": {"side": 0.6, "speed": 0.3, "turn_rate": 0.8, "laps": 2, "direction": -1},
     "figure_eight": {"size": 0.7, "speed": 0.15, "ramp_time": 1.0},
     "lemniscate": {"size": 1.2, "speed": 0.2, "duration": 50.0},
-    "line": {"length": 1.5, "speed": 0.3, "heading": 0.7},
+    "line": {"length": 1.5, "speed": 0.3, "heading": 0.7, "stop_time": 0.5},
     "waypoints": {
         "points": [(0, 0), (0.5, 0.2), (1, 1), (0, 1.5), (-0.5, 0.8), (0.2, 0.3)],
         "speed": 0.25,
     },
+    "moves": {"moves": [(-0.8, 0.0), (0.6, 1.2), (0.0, -2.0), (1.0, 0.0)], "speed": 0.4},
 }
 
 # Documented defaults (class docstrings): (duration s, peak v m/s, peak |w| rad/s).
@@ -41,6 +42,7 @@ DOCUMENTED = {
     "lemniscate": (64.83, 0.2, 0.6),
     "line": (12.0, 0.2, 0.0),
     "waypoints": (21.15, 0.2, 0.2812),
+    "moves": (14.93, 0.5, 0.8),
 }
 
 DT = 1e-3  # fine grid step, s
@@ -198,6 +200,33 @@ def test_analytic_peaks() -> None:
     line = make_trajectory("line", **CASES["line"])
     end = line.sample(line.duration)
     assert (float(end.x), float(end.y)) == pytest.approx((1.5 * math.cos(0.7), 1.5 * math.sin(0.7)))
+    s = line.sample(np.arange(0.0, line.duration, DT))
+    assert s.dv.max() == pytest.approx(1.875 * 0.3 / 2.0, rel=1e-5)  # speeding up in 2 s
+    assert s.dv.min() == pytest.approx(-1.875 * 0.3 / 0.5, rel=1e-5)  # stopping in 0.5 s
+    assert line.duration == pytest.approx(1.5 / 0.3 + (2.0 + 0.5) / 2)
+
+
+def test_a_stop_time_equal_to_the_ramp_time_is_the_symmetric_law_bit_for_bit() -> None:
+    t = np.arange(0.0, 15.0, 0.01)
+    plain = make_trajectory("line", length=2.0, speed=0.3, ramp_time=1.5).sample(t)
+    same = make_trajectory("line", length=2.0, speed=0.3, ramp_time=1.5, stop_time=1.5).sample(t)
+    for name in FIELDS:
+        assert np.array_equal(getattr(plain, name), getattr(same, name)), name
+
+
+def test_moves_reverse_pivot_and_arc() -> None:
+    back = make_trajectory("moves", moves=[(-1.0, 0.0)], speed=0.5)
+    s = back.sample(np.arange(0.0, back.duration + DT, DT))
+    assert s.v.min() == pytest.approx(-0.5, rel=1e-6) and s.v.max() <= 0.0
+    assert float(s.x[-1]) == pytest.approx(-1.0) and np.all(s.theta == 0.0)
+    pivot = make_trajectory("moves", moves=[(0.0, -math.pi / 2)], turn_rate=0.8)
+    s = pivot.sample(np.arange(0.0, pivot.duration + DT, DT))
+    assert np.all(s.x == 0.0) and np.all(s.v == 0.0)
+    assert s.w.min() == pytest.approx(-0.8, rel=1e-6)
+    assert float(s.theta[-1]) == pytest.approx(-math.pi / 2)
+    arc = make_trajectory("moves", moves=[(math.pi / 2 * 0.7, math.pi / 2)], speed=0.5)
+    end = arc.sample(arc.duration)  # a quarter circle of radius 0.7 to the left
+    assert (float(end.x), float(end.y), float(end.theta)) == pytest.approx((0.7, 0.7, math.pi / 2))
 
 
 def test_vectorised_equals_scalar(case: tuple[Trajectory, np.ndarray, ReferenceSample]) -> None:
@@ -294,7 +323,7 @@ def test_waypoints_property(points: list[tuple[float, float]]) -> None:
         ("circle", {"speed": 0.0}, "speed"),
         ("circle", {"ramp_time": 0.0}, "ramp_time"),
         ("circle", {"duration": -1.0}, "duration"),
-        ("circle", {"duration": 3.0, "ramp_time": 2.0}, r"duration must be >= 2 \* ramp_time"),
+        ("circle", {"duration": 3.0, "ramp_time": 2.0}, r"duration must be >= 4 s"),
         ("circle", {"direction": 0}, "direction must be"),
         ("square", {"side": 0.0}, "side"),
         ("square", {"speed": -0.2}, "speed"),
@@ -315,6 +344,13 @@ def test_waypoints_property(points: list[tuple[float, float]]) -> None:
         ("waypoints", {"points": [(0, 0), (1, 1), (1, 1), (2, 0)]}, "points 1 and 2 coincide"),
         ("waypoints", {"points": [(0, 0), (1, 0), (0, 0)]}, "cusp"),
         ("waypoints", {"speed": 0.0}, "speed"),
+        ("line", {"stop_time": 0.0}, "stop_time"),
+        ("line", {"length": 0.5, "speed": 0.4, "ramp_time": 2.0, "stop_time": 1.0}, "too short"),
+        ("moves", {"moves": []}, "at least one"),
+        ("moves", {"moves": [(1.0, 0.0), (0.0, 0.0)]}, r"move 1 is \(0, 0\)"),
+        ("moves", {"moves": [(1.0, float("inf"))]}, "finite"),
+        ("moves", {"moves": "ab"}, "moves"),
+        ("moves", {"turn_rate": -1.0}, "turn_rate"),
     ],
 )
 def test_invalid_arguments(name: str, kwargs: dict[str, object], match: str) -> None:

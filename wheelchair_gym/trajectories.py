@@ -40,6 +40,7 @@ __all__ = [
     "FigureEight",
     "Lemniscate",
     "Line",
+    "Moves",
     "ReferenceSample",
     "Square",
     "Trajectory",
@@ -54,6 +55,7 @@ TRAJECTORY_NAMES: tuple[str, ...] = (
     "lemniscate",
     "line",
     "waypoints",
+    "moves",
 )
 
 FloatArray = NDArray[np.float64]
@@ -156,32 +158,38 @@ def _s5_cumulative(x: FloatArray) -> FloatArray:
 
 @dataclass(frozen=True)
 class _CruiseTimeLaw:
-    """C2 rest-cruise-rest law: ``u' = rate (S(t/Tr) + S((T - t)/Tr) - 1)`` on ``[0, T]``.
+    """C2 rest-cruise-rest law: ``u' = rate (S(t/Tu) + S((T - t)/Td) - 1)`` on ``[0, T]``.
 
-    Quintic ramps of length ``Tr`` up and down, ``u' = rate`` in between, ``u = u' = u'' = 0`` at
-    ``t <= 0`` and rest at ``u_total = rate (T - Tr)`` for ``t >= T``. Needs ``T >= 2 Tr``.
-    Peak ``u'' = 1.875 rate / Tr``.
+    Quintic ramps of length ``Tu`` up and ``Td`` down (``stop_time``; ``None``: ``Td = Tu``),
+    ``u' = rate`` in between, ``u = u' = u'' = 0`` at ``t <= 0`` and rest at ``u_total = rate
+    (T - (Tu + Td)/2)`` for ``t >= T``. Needs ``T >= Tu + Td``. Peak ``u'' = 1.875 rate / Tu``
+    speeding up, ``1.875 rate / Td`` stopping. Written so that ``Td = Tu`` multiplies by exactly 1.
     """
 
     rate: float
     ramp_time: float
     duration: float
+    stop_time: float | None = None
+
+    @property
+    def _down(self) -> float:
+        return self.ramp_time if self.stop_time is None else self.stop_time
 
     @property
     def u_total(self) -> float:
-        return self.rate * (self.duration - self.ramp_time)
+        return self.rate * (self.duration - 0.5 * (self.ramp_time + self._down))
 
     def __call__(self, t: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-        tr, big_t = self.ramp_time, self.duration
+        tr, td, big_t = self.ramp_time, self._down, self.duration
         tc = np.clip(t, 0.0, big_t)
-        r_up, r_down = tc / tr, (big_t - tc) / tr
+        r_up, r_down = tc / tr, (big_t - tc) / td
         u = self.rate * (
-            tr * (_s5_cumulative(r_up) + _s5_cumulative(np.asarray(big_t / tr)))
-            - tr * _s5_cumulative(r_down)
+            tr * (_s5_cumulative(r_up) + td / tr * _s5_cumulative(np.asarray(big_t / td)))
+            - td * _s5_cumulative(r_down)
             - tc
         )
         ud = self.rate * (_s5(r_up) + _s5(r_down) - 1.0)
-        udd = self.rate / tr * (_s5_d1(r_up) - _s5_d1(r_down))
+        udd = self.rate / tr * (_s5_d1(r_up) - tr / td * _s5_d1(r_down))
         return u, ud, udd
 
 
@@ -248,8 +256,16 @@ class _ParametricTrajectory(Trajectory):
     def _span(self) -> tuple[float, float | None]:
         """``(u_end, period)``: parameter range of one lap (closed) or of the path (open)."""
 
-    def _setup(self, speed: float, ramp_time: float, duration: float | None, laps: int) -> None:
-        """Tabulate the heading, then fix the time law; ``duration=None`` means ``laps`` laps."""
+    def _setup(
+        self,
+        speed: float,
+        ramp_time: float,
+        duration: float | None,
+        laps: int,
+        stop_time: float | None = None,
+    ) -> None:
+        """Tabulate the heading, then fix the time law; ``duration=None`` means ``laps`` laps;
+        ``stop_time`` is the final ramp's length (``None``: ``ramp_time``)."""
         if speed > MAX_SPEED:
             raise ValueError(
                 f"speed {speed!r} m/s is beyond {MAX_SPEED} m/s, faster than any robot here "
@@ -274,19 +290,20 @@ class _ParametricTrajectory(Trajectory):
         turn = 0.0 if period is None else 2.0 * np.pi * round((theta[-1] - theta[0]) / (2 * np.pi))
         _set(self, "_heading", _HeadingTable(_readonly(u_grid), _readonly(theta), period, turn))
         rate = speed / float(speeds.max())
+        ramps = ramp_time + (ramp_time if stop_time is None else stop_time)
         if duration is None:
-            duration = laps * u_end / rate + ramp_time
-        elif duration < 2.0 * ramp_time:
+            duration = laps * u_end / rate + 0.5 * ramps
+        elif duration < ramps:
             raise ValueError(
-                f"duration must be >= 2 * ramp_time = {2.0 * ramp_time:g} s so that both smooth "
+                f"duration must be >= {ramps:g} s (the start and stop ramps) so that both smooth "
                 f"ramps fit, got {duration!r}"
             )
-        if period is None and u_end / rate < ramp_time:
+        if period is None and u_end / rate < 0.5 * ramps:
             raise ValueError(
-                f"{self.name}: path too short for speed and ramp_time (needs "
-                f"ramp_time <= {u_end / rate:.4g} s at speed {speed:g}); lower ramp_time or speed"
+                f"{self.name}: path too short for speed and its ramps (needs the mean ramp time "
+                f"<= {u_end / rate:.4g} s at speed {speed:g}); lower ramp_time or speed"
             )
-        _set(self, "_law", _CruiseTimeLaw(rate, ramp_time, float(duration)))
+        _set(self, "_law", _CruiseTimeLaw(rate, ramp_time, float(duration), stop_time))
         _set(self, "duration", float(duration))
 
     def sample(self, t: ArrayLike) -> ReferenceSample:
@@ -451,14 +468,17 @@ class Lemniscate(_ParametricTrajectory):
 class Line(_ParametricTrajectory):
     """Straight line of ``length`` from the origin along ``heading``, rest to rest.
 
-    Cruise at ``speed`` with quintic ramps of ``ramp_time``; ``duration = length / speed +
-    ramp_time`` (needs ``length >= speed * ramp_time``), then rests at the end. Peak ``v = speed``,
-    ``w = 0``, peak ``|dv| = 1.875 speed / ramp_time``. Defaults (2 m, 0.2 m/s, 2 s): 12 s.
+    Cruise at ``speed`` with a quintic ramp of ``ramp_time`` up and one of ``stop_time`` down
+    (default ``ramp_time``; a short one is an emergency stop); ``duration = length / speed +
+    (ramp_time + stop_time) / 2`` (needs ``length >= speed (ramp_time + stop_time) / 2``), then
+    rests at the end. Peak ``v = speed``, ``w = 0``, peak ``|dv| = 1.875 speed / ramp_time``
+    starting and ``1.875 speed / stop_time`` stopping. Defaults (2 m, 0.2 m/s, 2 s): 12 s.
 
     :param length: m, > 0.
     :param speed: cruise speed in m/s, > 0.
     :param ramp_time: s, > 0.
     :param heading: direction of travel in rad.
+    :param stop_time: s, > 0, or ``None`` for ``ramp_time``.
     """
 
     name: ClassVar[str] = "line"
@@ -466,6 +486,7 @@ class Line(_ParametricTrajectory):
     speed: float = 0.2
     ramp_time: float = 2.0
     heading: float = 0.0
+    stop_time: float | None = None
     duration: float = field(init=False)
 
     def __post_init__(self) -> None:
@@ -473,7 +494,9 @@ class Line(_ParametricTrajectory):
         _set(self, "speed", positive("speed", self.speed))
         _set(self, "ramp_time", positive("ramp_time", self.ramp_time))
         _set(self, "heading", finite("heading", self.heading))
-        self._setup(self.speed, self.ramp_time, None, laps=1)
+        if self.stop_time is not None:
+            _set(self, "stop_time", positive("stop_time", self.stop_time))
+        self._setup(self.speed, self.ramp_time, None, laps=1, stop_time=self.stop_time)
 
     def _span(self) -> tuple[float, float | None]:
         return self.length, None
@@ -666,8 +689,70 @@ class Square(Trajectory):
         return self._chain.sample(t)
 
 
+@dataclass(frozen=True)
+class Moves(Trajectory):
+    """A manoeuvre: rest-to-rest minimum-jerk moves, each a signed ``distance`` and ``turn``.
+
+    Each move ``(D, Phi)`` (m, rad) is one primitive of :class:`_PrimitiveChain`: ``D < 0``
+    reverses, ``D = 0`` pivots in place, both non-zero drive an arc of radius ``D / Phi``. Its
+    time is ``T = 1.875 max(|D| / speed, |Phi| / turn_rate)``, so the peak ``v`` is ``speed``
+    on a distance-bound move and the peak ``|w|`` is ``turn_rate`` on a turn-bound one; peak
+    ``|dv| = 5.774 |D| / T^2``. Starts at the origin heading +x and rests at the end. Defaults:
+    into a doorway (1.5 m), pivot 90° left, through it (1.5 m), at 0.5 m/s and 0.8 rad/s:
+    ``duration = 14.93 s``.
+
+    :param moves: sequence of ``(distance, turn)`` pairs, at least one, none ``(0, 0)``.
+    :param speed: peak linear speed in m/s, > 0.
+    :param turn_rate: peak angular speed in rad/s, > 0.
+    """
+
+    name: ClassVar[str] = "moves"
+    moves: Sequence[Sequence[float]] = ((1.5, 0.0), (0.0, math.pi / 2.0), (1.5, 0.0))
+    speed: float = 0.5
+    turn_rate: float = 0.8
+    duration: float = field(init=False)
+    _chain: _PrimitiveChain = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        _set(self, "speed", positive("speed", self.speed))
+        _set(self, "turn_rate", positive("turn_rate", self.turn_rate))
+        pairs = self._validated_moves(self.moves)
+        _set(self, "moves", pairs)
+        timed = [
+            (d, phi, _S5_PEAK_D1 * max(abs(d) / self.speed, abs(phi) / self.turn_rate))
+            for d, phi in pairs
+        ]
+        chain = _PrimitiveChain.build(timed)
+        _set(self, "_chain", chain)
+        _set(self, "duration", chain.duration)
+
+    @staticmethod
+    def _validated_moves(moves: object) -> tuple[tuple[float, float], ...]:
+        try:
+            arr = np.array(moves, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(
+                f"moves must be a sequence of (distance, turn) pairs, got {moves!r}"
+            ) from exc
+        if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
+            raise ValueError(
+                f"moves must be a sequence of at least one (distance m, turn rad) pair, got shape "
+                f"{arr.shape}"
+            )
+        if not np.all(np.isfinite(arr)):
+            raise ValueError("moves must be finite numbers")
+        still = np.flatnonzero((arr[:, 0] == 0.0) & (arr[:, 1] == 0.0))
+        if still.size:
+            raise ValueError(f"move {int(still[0])} is (0, 0): it neither drives nor turns")
+        return tuple((float(d), float(phi)) for d, phi in arr)
+
+    def sample(self, t: ArrayLike) -> ReferenceSample:
+        """Reference at times ``t`` (see :class:`_PrimitiveChain`)."""
+        return self._chain.sample(t)
+
+
 _REGISTRY: MappingProxyType[str, type[Trajectory]] = MappingProxyType(
-    {cls.name: cls for cls in (Circle, Square, FigureEight, Lemniscate, Line, Waypoints)}
+    {cls.name: cls for cls in (Circle, Square, FigureEight, Lemniscate, Line, Waypoints, Moves)}
 )
 
 
