@@ -1,4 +1,4 @@
-"""Evaluator throughput: episodes per second on the ``standard`` suite at 1 and 2 workers.
+"""Evaluator throughput: episodes per second on the ``nominal`` suite at 1 and 2 workers.
 
 The same tasks run twice in this process, fresh output folders each time (no resume): first with
 ``workers=1`` (serial, in this process), then ``workers=2`` (two spawned worker processes). The
@@ -7,7 +7,7 @@ workers' start-up (spawn + import, paid once per worker) and by whatever else us
 row also checks that both runs gave identical metrics.
 
 By default one seed per scenario and two controllers (``2tsm``, ``pid``): 30 PyBullet episodes of
-the standard suite, about a minute per pass. ``--full`` runs the whole suite (6 controllers x
+the nominal suite, about a minute per pass. ``--full`` runs the whole suite (6 controllers x
 15 scenarios x 3 seeds) instead.
 
 Run: ``make bench`` (or ``.venv/bin/python benchmarks/bench_suite.py [--full]``). Writes
@@ -35,7 +35,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--full", action="store_true", help="every controller, scenario, seed")
     args = parser.parse_args()
-    suite = load_suite("standard")
+    suite = load_suite("nominal")
     names = CONTROLLER_NAMES if args.full else ("2tsm", "pid")
     if not args.full:
         scenarios = tuple(dataclasses.replace(s, seeds=s.seeds[:1]) for s in suite.scenarios)
@@ -68,7 +68,7 @@ def main() -> None:
         "bench_suite",
         {
             "environment": environment(sorted(os.sched_getaffinity(0))),
-            "suite": "standard",
+            "suite": "nominal",
             "full": args.full,
             "controllers": list(names),
             "rows": rows,

@@ -141,3 +141,40 @@ def test_without_the_lumped_casters_the_backends_would_not_agree():
     w = {k: iae(r["t"], r["error"])[1] for k, r in (("p", pyb), ("l", lumped), ("b", bare))}
     assert w["p"] > 3 * w["b"]
     assert abs(np.log(w["p"] / w["l"])) < abs(np.log(w["p"] / w["b"])) / 3
+
+
+def test_braking_downhill_moves_the_drive_wheels_load_onto_the_casters():
+    from wheelchair_gym.envs.feasibility import drive_wheel_load
+    from wheelchair_gym.robots import get_robot, seated_user
+    from wheelchair_gym.trajectories import ReferenceSample
+
+    params = get_robot("power_wheelchair").params
+    body = params.rigid_body(seated_user(100.0, offset_x=0.15))
+    c, d, h, m = params.caster_x, body.cog_x, body.cog_z, body.mass
+    zero = np.zeros(3)
+    table = ReferenceSample(
+        x=zero, y=zero, theta=np.array([0.0, 0.0, np.pi]), v=zero, w=zero,
+        dv=np.array([0.0, -1.0, -1.0]), dw=zero,
+    )  # fmt: skip
+    flat, ramp = (
+        drive_wheel_load(body, params, table, 0.0, 0.0),
+        drive_wheel_load(body, params, table, 0.0831, 0.0),
+    )
+    assert flat[0] == pytest.approx(m * 9.81 * (c - d) / c, rel=1e-3)  # the static share
+    assert flat[1] == pytest.approx(flat[0] - m * 1.0 * h / c, rel=1e-9)  # braking at 1 m/s^2
+    # braking while facing down the ramp takes another m g sin(slope) h / c off the drive wheels
+    assert ramp[2] == pytest.approx(flat[1] - m * 9.81 * np.sin(0.0831) * h / c, rel=1e-3)
+    assert ramp[2] < 0.7 * flat[0]  # a third of the drive wheels' grip gone
+
+
+def test_a_hard_stop_downhill_is_refused_for_traction_naming_the_braking():
+    stop = dict(
+        payload={"mass": 100.0, "offset_x": 0.15}, slope=0.0831, floor_friction=0.4,
+        trajectory="line", plant="real",
+        trajectory_kwargs={"length": 5.0, "speed": 1.2, "stop_time": 0.8, "heading": np.pi},
+    )  # fmt: skip
+    with pytest.raises(ValueError, match="beyond traction.*braking and the grade included"):
+        gym.make("wheelchair_gym/WheelchairTrack-v0", **stop)
+    gentle = {**stop, "trajectory_kwargs": {**stop["trajectory_kwargs"], "stop_time": 2.5}}
+    gentle["floor_friction"] = 0.8
+    gym.make("wheelchair_gym/WheelchairTrack-v0", **gentle).close()

@@ -1,6 +1,6 @@
 name: training-analytic
 description: >-
-  The standard suite's wheelchair payload scenarios (seeds 0, 1) on the analytic backend, the
+  The nominal suite's wheelchair payload scenarios (seeds 0, 1) on the analytic backend, the
   one the agents were trained on; eval_pybullet.yaml is the same on PyBullet (transfer).
 seeds: [0, 1]
 scenarios:

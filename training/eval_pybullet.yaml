@@ -1,6 +1,6 @@
 name: training-pybullet
 description: >-
-  The standard suite's wheelchair payload scenarios (seeds 0, 1) on PyBullet; eval_analytic.yaml
+  The nominal suite's wheelchair payload scenarios (seeds 0, 1) on PyBullet; eval_analytic.yaml
   is the same on the analytic backend the agents were trained on.
 seeds: [0, 1]
 scenarios:

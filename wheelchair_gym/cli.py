@@ -462,7 +462,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ren.set_defaults(func=cmd_render)
 
-    suite_help = "a shipped suite (quick, standard, ci) or the path of a suite YAML file"
+    suite_help = "a shipped suite (quick, nominal, standard, hard, ci, plant_effects) or the path of a suite YAML file"
     ev = sub.add_parser("evaluate", help="score policies on a scenario suite")
     ev.add_argument(
         "--controller",

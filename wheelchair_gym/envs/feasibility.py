@@ -4,7 +4,8 @@ Before an episode the reference's wheel torques are computed by inverse dynamics
 body at each extreme of the payload range (thesis 2.16 with the lateral CoG term, plus rolling
 resistance and, on a ramp, the grade force) and compared with what the drive can deliver at the
 reference's wheel speeds (the motor's torque-speed limit), with the controllers' torque limit,
-and with traction (drive-wheel load share times the lowest floor friction). An infeasible
+and with traction (the drive wheels' load, with the load moved on and off them by accelerating,
+braking and the grade, times the lowest floor friction). An infeasible
 reference is an error naming the limit, unless the scenario sets ``allow_infeasible``.
 """
 
@@ -56,11 +57,30 @@ def check_reference(cfg, table, dt: float) -> None:
                 f"infeasible reference: it needs {peak:.2f} N m per wheel, beyond the "
                 f"controllers' torque limit of {params.torque_limit} N m" + hint
             )
-        share = np.clip(1.0 - body.cog_x / params.caster_x, 0.0, 1.0) if params.caster_x else 1.0
-        traction = mu * share * body.mass * GRAVITY / 2 * params.wheel_radius
-        if peak > traction:
+        load = drive_wheel_load(body, params, table, cfg.slope, cfg.cross_slope)
+        traction = mu * load / 2 * params.wheel_radius
+        k = int(np.argmax(np.abs(torque).max(axis=1) - traction))
+        need = float(np.abs(torque[k]).max())
+        if need > traction[k]:
             raise ValueError(
-                f"infeasible reference: it needs {peak:.2f} N m per wheel, beyond traction "
-                f"({mu:g} friction x {share:.2f} of {body.mass:.0f} kg on the drive wheels = "
-                f"{traction:.2f} N m)" + hint
+                f"infeasible reference: it needs {need:.2f} N m per wheel at t = {k * dt:.2f} s "
+                f"({payload.mass:g} kg user), beyond traction ({mu:g} friction x "
+                f"{load[k] / GRAVITY:.0f} kg on the drive wheels, braking and the grade "
+                f"included = {traction[k]:.2f} N m)" + hint
             )
+
+
+def drive_wheel_load(body, params, table, slope: float, cross_slope: float) -> np.ndarray:
+    """Normal force on the two drive wheels at each sample of ``table``, N (docs/equations.md
+    §8): the static share ``(c - d)/c`` of ``m g`` plus the longitudinal load transfer
+    ``m (v' + g_x) h / c`` onto the drive axle (``c`` the casters' distance ahead of it, ``d``
+    and ``h`` the CoG's, ``g_x`` gravity's pull backwards along the chassis on the slopes),
+    clipped to ``[0, m g]``. Braking moves load onto the casters; a robot without casters keeps
+    all of it."""
+    weight = body.mass * GRAVITY
+    c = params.caster_x
+    if not c:
+        return np.full(table.v.shape, weight)
+    along = np.sin(slope) * np.cos(table.theta) + np.sin(cross_slope) * np.sin(table.theta)
+    transfer = body.mass * (table.dv + GRAVITY * along) * body.cog_z / c
+    return np.clip(weight * (1.0 - body.cog_x / c) + transfer, 0.0, weight)
