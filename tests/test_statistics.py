@@ -146,3 +146,25 @@ def test_agrees_with_rliable_where_it_fits():
     taus = np.linspace(-2.05, 2.05, 9)  # between the values: rliable counts > tau, we >= tau
     share, _, _ = st.performance_profile(strata(x), taus, higher_is_better=True)
     np.testing.assert_allclose(share, [np.mean(x > t) for t in taus])
+
+
+def test_scenario_matrix_bolds_only_a_best_that_is_clear_of_every_other():
+    from wheelchair_gym.evaluation.report import scenario_matrix
+
+    report = synthetic_report(
+        {
+            ("a", "far"): [1.0, 1.1, 0.9, 1.05, 0.95],
+            ("b", "far"): [5.0, 5.2, 4.8, 5.1, 4.9],
+            ("a", "close"): [1.0, 2.0, 3.0, 1.5, 2.5],
+            ("b", "close"): [1.2, 2.2, 3.1, 1.7, 2.4],
+        }
+    )
+    head, rows = scenario_matrix(report, "rmse_pos")
+    assert head == ["scenario", "a", "b"]
+    by_name = {row[0]: row[1:] for row in rows}
+    assert by_name["far"][0].startswith("**1 [") and not by_name["far"][1].startswith("**")
+    assert not any(c.startswith("**") for c in by_name["close"])  # the intervals overlap
+    _, rates = scenario_matrix(report, "success")
+    assert rates[0][1:] == ["5/5", "5/5"]
+    with pytest.raises(ValueError, match="no metric 'energy_j'"):
+        scenario_matrix(report, "energy_j")

@@ -321,6 +321,8 @@ def cmd_table(args: argparse.Namespace, console: Console) -> int:
         if unknown:
             raise ValueError(f"{args.report} has no controller(s) {unknown}; it has {known}")
         report["results"] = [r for r in report["results"] if r["controller"] in args.controllers]
+    if args.matrix:
+        return _print_matrix(args, report, console)
     if args.aggregate:
         return _print_aggregate(args, report, console)
     if args.pool:
@@ -331,6 +333,39 @@ def cmd_table(args: argparse.Namespace, console: Console) -> int:
         print(markdown_table(report, _table_metrics(args)), end="")
     else:
         console.print(results_table(report, _table_metrics(args)))
+    return 0
+
+
+def _print_matrix(args: argparse.Namespace, report: dict, console: Console) -> int:
+    from wheelchair_gym.evaluation.metrics import METRIC_NAMES, RATE_METRICS
+    from wheelchair_gym.evaluation.report import header, scenario_matrix
+
+    if args.aggregate or args.pool or args.metrics:
+        raise ValueError(
+            "--matrix METRIC is a table of its own (scenarios x policies for one metric); drop "
+            "--aggregate, --pool and --metrics"
+        )
+    if args.matrix not in METRIC_NAMES:
+        raise ValueError(f"unknown metric {args.matrix!r} for --matrix; choose from {METRIC_NAMES}")
+    head, rows = scenario_matrix(report, args.matrix)
+    what = "episodes k/n" if args.matrix in RATE_METRICS else "IQM over its seeds [95 % CI]"
+    title = f"{header(args.matrix)} per scenario: {what}"
+    if args.markdown:
+        lines = [
+            f"**{title}**",
+            "",
+            "| " + " | ".join(head) + " |",
+            "|" + "|".join([":--", *(["--:"] * (len(head) - 1))]) + "|",
+        ]
+        lines += ["| " + " | ".join(row) + " |" for row in rows]
+        print("\n".join(lines))
+    else:
+        table = Table(title=f"{report['suite']}: {title}")
+        for i, h in enumerate(head):
+            table.add_column(h, justify="left" if i == 0 else "right")
+        for row in rows:
+            table.add_row(*(c.replace("**", "") for c in row))
+        console.print(table)
     return 0
 
 
@@ -462,7 +497,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ren.set_defaults(func=cmd_render)
 
-    suite_help = "a shipped suite (quick, nominal, standard, hard, ci, plant_effects) or the path of a suite YAML file"
+    suite_help = (
+        "a shipped suite (quick, nominal, standard, hard, ci, plant_effects) or the path of a "
+        "suite YAML file"
+    )
     ev = sub.add_parser("evaluate", help="score policies on a scenario suite")
     ev.add_argument(
         "--controller",
@@ -509,6 +547,12 @@ def build_parser() -> argparse.ArgumentParser:
         "normalised against --baseline and the probability of beating it",
     )
     tab.add_argument("--baseline", default="2tsm", help="the policy scores are normalised by")
+    tab.add_argument(
+        "--matrix",
+        metavar="METRIC",
+        help="one row per scenario, one column per policy: METRIC's IQM over the scenario's "
+        "seeds with its 95 %% interval (counts k/n for success, tipped, path_lost)",
+    )
     tab.add_argument("--markdown", action="store_true", help="GitHub Markdown (for the README)")
     tab.set_defaults(func=cmd_table)
 

@@ -388,6 +388,62 @@ def aggregate_sections(
     ]
 
 
+def scenario_matrix(report: dict, metric: str) -> tuple[list[str], list[list[str]]]:
+    """``(header, rows)``: one row per scenario, one column per policy, each cell the IQM over
+    the scenario's seeds with its 95 % bootstrap interval (docs/architecture.md §6), or for a
+    rate (success, tipped, path_lost) the count ``k/n``; the best value of a row in bold where
+    its interval clears every other policy's."""
+    from wheelchair_gym.evaluation.metrics import RATE_METRICS
+    from wheelchair_gym.evaluation.statistics import episode_values, scenario_intervals
+
+    values = episode_values(report)
+    policies = [p for p in values if metric in values[p]]
+    if not policies:
+        raise ValueError(f"the report has no metric {metric!r}")
+    scenarios = sorted({s for p in policies for s in values[p][metric]})
+    intervals = scenario_intervals({p: {metric: values[p][metric]} for p in policies}, [metric])
+    rows = []
+    for scenario in scenarios:
+        cells = []
+        for p in policies:
+            v = values[p][metric].get(scenario)
+            if v is None:
+                cells.append("—")
+            elif metric in RATE_METRICS:
+                cells.append(f"{int(round(float(np.sum(v))))}/{v.size}")
+            else:
+                cells.append(_interval_cell(intervals[scenario][p][metric]))
+        if metric not in RATE_METRICS:
+            cells = _bold_separated_best(cells, intervals[scenario], policies, metric)
+        rows.append([scenario, *cells])
+    return ["scenario", *policies], rows
+
+
+def _bold_separated_best(cells, by_policy, policies, metric):
+    """Bold the best IQM when its interval clears every other policy's (not for a signed metric
+    or one without a direction)."""
+    from wheelchair_gym.evaluation.metrics import SIGNED_METRICS
+
+    sign = direction(metric)
+    est = [by_policy.get(p, {}).get(metric) for p in policies]
+    ranked = sorted(
+        (i for i, e in enumerate(est) if e is not None and e["ci_low"] is not None),
+        key=lambda i: -sign * est[i]["iqm"],
+    )
+    if sign == 0 or metric in SIGNED_METRICS or len(ranked) < 2:
+        return cells
+    best = est[ranked[0]]
+    if sign < 0:
+        clear = all(best["ci_high"] < est[i]["ci_low"] for i in ranked[1:])
+    else:
+        clear = all(best["ci_low"] > est[i]["ci_high"] for i in ranked[1:])
+    if not clear:
+        return cells
+    cells = list(cells)
+    cells[ranked[0]] = f"**{cells[ranked[0]]}**"
+    return cells
+
+
 def aggregate_tables(
     report: dict, metrics: Sequence[str] = DEFAULT_TABLE_METRICS, baseline: str | None = None
 ) -> list[Table]:
