@@ -79,7 +79,8 @@ def suite_names() -> list[str]:
 
 
 def load_suite(name_or_path: str | Path) -> Suite:
-    """A shipped suite by name (``quick``, ``nominal``, ``standard``, ``hard``, ``ci``, ``plant_effects``) or a suite file by path."""
+    """A shipped suite by name (``quick``, ``nominal``, ``standard``, ``hard``, ``ci``,
+    ``plant_effects``) or a suite file by path."""
     text_name = str(name_or_path)
     if text_name in suite_names():
         source = resources.files("wheelchair_gym") / "suites" / f"{text_name}.yaml"
