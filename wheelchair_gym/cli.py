@@ -7,7 +7,9 @@ wheelchair-gym sim2sim [--env ID] [--controllers A,B] [--seconds S] [--plant rea
                        [--json FILE]
 wheelchair-gym render [--env ID] [--controller NAME|PATH.zip] [--out FILE.gif|FILE.mp4] ...
 wheelchair-gym evaluate --controller NAME|PATH[,...] --suite NAME|PATH --out DIR [--workers N]
+                        [--executor local|ray] [--ray-address ADDR]
 wheelchair-gym compare --suite NAME|PATH --out DIR [--workers N] [--agents DIR]
+                       [--executor local|ray] [--ray-address ADDR]
 wheelchair-gym gate --report FILE --baseline FILE [--tolerance F]
 wheelchair-gym table --report FILE [--metrics A,B] [--scenarios A,B] [--controllers A,B]
                      [--pool | --aggregate [--baseline NAME]] [--markdown]
@@ -208,15 +210,17 @@ def _agents_dir() -> Path:
 
 
 def _run_evaluation(args, console: Console, policies) -> int:
+    from wheelchair_gym.evaluation.executors import make_executor
     from wheelchair_gym.evaluation.pipeline import evaluate
     from wheelchair_gym.evaluation.report import results_table
     from wheelchair_gym.evaluation.runner import Interrupted
     from wheelchair_gym.evaluation.suites import load_suite
 
     metrics = _table_metrics(args)  # bad arguments fail before the first episode
+    executor = make_executor(args.executor, args.workers, args.ray_address)
     suite = load_suite(args.suite)
     try:
-        out = evaluate(suite, policies, Path(args.out), workers=args.workers, progress=True)
+        out = evaluate(suite, policies, Path(args.out), executor=executor, progress=True)
     except KeyboardInterrupt as exc:
         console.print(escape(str(exc) if isinstance(exc, Interrupted) else "interrupted"))
         console.print("run the same command again to resume")
@@ -413,6 +417,26 @@ def _workers_arg(text: str) -> int:
     return n
 
 
+def _add_executor_args(parser: argparse.ArgumentParser) -> None:
+    """``--workers``, ``--executor`` and ``--ray-address`` (docs/scaling.md)."""
+    parser.add_argument(
+        "--workers",
+        type=_workers_arg,
+        help="processes of the local pool (default 1), or CPUs of a local Ray (default: all)",
+    )
+    parser.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="local: a process pool on this machine (default); ray: one Ray task per episode",
+    )
+    parser.add_argument(
+        "--ray-address",
+        help="join this Ray cluster (e.g. HEAD:6379, or 'auto'); default: RAY_ADDRESS if set, "
+        "else a local Ray",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="wheelchair-gym", description="wheelchair_gym: trajectory-tracking benchmark"
@@ -472,14 +496,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ev.add_argument("--suite", required=True, help=suite_help)
     ev.add_argument("--out", required=True, help="output folder (run again to resume)")
-    ev.add_argument("--workers", type=_workers_arg, default=1, help="processes (default 1)")
+    _add_executor_args(ev)
     ev.add_argument("--metrics", type=_list_arg, help="table columns, comma-separated")
     ev.set_defaults(func=cmd_evaluate)
 
     cmp_ = sub.add_parser("compare", help="every built-in controller and shipped agent on a suite")
     cmp_.add_argument("--suite", default="quick", help=suite_help)
     cmp_.add_argument("--out", default="reports/quick", help="output folder (run again to resume)")
-    cmp_.add_argument("--workers", type=_workers_arg, default=1, help="processes (default 1)")
+    _add_executor_args(cmp_)
     cmp_.add_argument("--agents", help="folder of SB3 .zip agents (default: the shipped ones)")
     cmp_.add_argument("--metrics", type=_list_arg, help="table columns, comma-separated")
     cmp_.set_defaults(func=cmd_compare)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from wheelchair_gym import __version__
+from wheelchair_gym.evaluation.executors import Executor
 from wheelchair_gym.evaluation.figures import write_figures
 from wheelchair_gym.evaluation.html import write_html
 from wheelchair_gym.evaluation.policies import PolicySpec
@@ -41,12 +42,16 @@ def evaluate(
     out_dir: Path,
     *,
     workers: int = 1,
+    executor: Executor | None = None,
     progress: bool = True,
     figures: bool = True,
 ) -> Evaluation:
-    """Run (or resume) ``policies`` on ``suite`` and write the report, figures and HTML page."""
+    """Run (or resume) ``policies`` on ``suite`` and write the report, figures and HTML page;
+    the episodes run on ``executor`` (default: a local pool of ``workers``)."""
     out_dir = Path(out_dir)
-    results = run_suite(suite, policies, out_dir, workers=workers, progress=progress)
+    results = run_suite(
+        suite, policies, out_dir, workers=workers, executor=executor, progress=progress
+    )
     tasks = tasks_for(suite, policies)
     report = build_report(
         results,

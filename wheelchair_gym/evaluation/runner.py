@@ -1,13 +1,14 @@
 """One runner for every policy: (scenario, policy, seed) -> recorded, scored episode.
 
-Episodes share nothing, so :func:`run_suite` maps the pure function :func:`run_episode` over a
-process pool (``workers``); results are identical to a serial run. Each finished episode is
-written at once (result JSON and record .npz, atomically) under ``out_dir/episodes``, so a run
-that is interrupted and started again skips what it already has. An episode file is reused only
+Episodes share nothing, so :func:`run_suite` maps the pure function :func:`run_episode` over an
+executor (:mod:`wheelchair_gym.evaluation.executors`: a local process pool of ``workers``, or
+Ray); results are identical to a serial run. The driver writes each finished episode at once
+(result JSON and record .npz, atomically) under ``out_dir/episodes``, so a run that is
+interrupted or killed and started again skips what it already has. An episode file is reused only
 when its fingerprint matches: the same scenario settings, policy (an SB3 model's file contents
 and its VecNormalize statistics, or a callable's module source, included), seed and package
-version; anything else runs again. An interrupt (Ctrl-C) ends the pool at once and raises
-:class:`Interrupted`; workers also end by themselves when the parent process is gone.
+version; anything else runs again. An interrupt (Ctrl-C) stops the executor at once and raises
+:class:`Interrupted`.
 Each episode file also records the git revision that ran it, and :func:`episode_revisions`
 collects them for the report, so a run resumed across code changes says so. The result JSON
 carries a checksum over itself and the record's bytes; an episode whose files fail it (edited,
@@ -19,13 +20,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import multiprocessing
-import os
-import signal
-import threading
-import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -34,6 +29,7 @@ import numpy as np
 from rich.progress import Progress
 
 from wheelchair_gym import __version__  # (the import registers the env ids in workers)
+from wheelchair_gym.evaluation.executors import Executor, LocalPool
 from wheelchair_gym.evaluation.metrics import episode_metrics
 from wheelchair_gym.evaluation.policies import PolicySpec, check_policies, make_actor
 from wheelchair_gym.evaluation.records import SIGNALS, EpisodeRecord, EpisodeResult
@@ -158,8 +154,19 @@ def _checksum(row: dict) -> str:
     return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
 
 
-def _run_and_save(task: Task, out_dir: Path, fingerprint: str, revision: str | None):
-    result, record = run_episode(task.scenario, task.policy, task.seed)
+def play(task: Task) -> tuple[EpisodeResult, EpisodeRecord]:
+    """:func:`run_episode` of one task (what an executor runs in its workers)."""
+    return run_episode(task.scenario, task.policy, task.seed)
+
+
+def _save(
+    task: Task,
+    out_dir: Path,
+    fingerprint: str,
+    revision: str | None,
+    result: EpisodeResult,
+    record: EpisodeRecord,
+) -> None:
     stem = task.stem(out_dir)
     npz = record.save(stem.with_suffix(".npz"))
     row = {
@@ -169,7 +176,6 @@ def _run_and_save(task: Task, out_dir: Path, fingerprint: str, revision: str | N
         "record_sha256": _sha256(npz),
     }
     write_json_atomic(stem.with_suffix(".json"), {**row, "checksum": _checksum(row)})
-    return result
 
 
 def episode_revisions(tasks: Sequence[Task], out_dir: Path) -> list[str | None]:
@@ -230,11 +236,15 @@ def run_suite(
     out_dir: Path,
     *,
     workers: int = 1,
+    executor: Executor | None = None,
     progress: bool = True,
 ) -> list[EpisodeResult]:
-    """Run every policy on every scenario and seed; resume what ``out_dir`` already holds."""
-    if not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    """Run every policy on every scenario and seed; resume what ``out_dir`` already holds.
+    ``executor`` runs the episodes (default: a local pool of ``workers`` processes)."""
+    if executor is None:
+        executor = LocalPool(workers)
+    elif workers != 1:
+        raise ValueError("give workers or an executor, not both (the executor has its own size)")
     check_policies(policies)
     check_writable(out_dir)
     tasks = tasks_for(suite, policies)
@@ -249,71 +259,18 @@ def run_suite(
     done = {t.key: r for t in tasks if (r := _load_done(t, out_dir, prints[t.key])) is not None}
     todo = [t for t in tasks if t.key not in done]
     results = dict(done)
+    revision = git_revision()
     with Progress(disable=not progress, transient=True) as bar:
         job = bar.add_task(f"{suite.name}: {len(done)} done before", total=len(tasks))
         bar.advance(job, len(done))
 
-        def finished(task: Task, result: EpisodeResult) -> None:
-            results[task.key] = result
+        def finished(task: Task, played: tuple[EpisodeResult, EpisodeRecord]) -> None:
+            _save(task, out_dir, prints[task.key], revision, *played)
+            results[task.key] = played[0]
             bar.advance(job)
 
         try:
-            _execute(todo, out_dir, workers, prints, git_revision(), finished)
+            executor.run(play, todo, finished)
         except KeyboardInterrupt:
             raise Interrupted(len(results), len(tasks), out_dir) from None
     return sorted(results.values(), key=lambda r: (r.controller, r.scenario, r.seed))
-
-
-def _execute(
-    todo: list[Task],
-    out_dir: Path,
-    workers: int,
-    prints: dict,
-    revision: str | None,
-    finished: Callable[[Task, EpisodeResult], None],
-) -> None:
-    if workers == 1 or len(todo) <= 1:
-        for task in todo:
-            finished(task, _run_and_save(task, out_dir, prints[task.key], revision))
-        return
-    # spawn, not fork: workers start clean of the parent's PyBullet clients and torch threads
-    context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(
-        max_workers=workers, mp_context=context, initializer=_worker_init, initargs=(os.getpid(),)
-    )
-    try:
-        futures = {
-            pool.submit(_run_and_save, task, out_dir, prints[task.key], revision): task
-            for task in todo
-        }
-        for future in as_completed(futures):
-            finished(futures[future], future.result())
-    except BaseException:  # an interrupt or a failed episode: stop now, not after the queue
-        _stop(pool)
-        raise
-    pool.shutdown()
-
-
-def _stop(pool: ProcessPoolExecutor) -> None:
-    """End the workers at once (their running episodes are lost; finished ones are on disk) and
-    drop the queued episodes. ProcessPoolExecutor has no public way to end its workers before
-    Python 3.14, hence ``_processes``."""
-    processes = list(pool._processes.values())
-    for process in processes:
-        process.terminate()
-    pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        process.join(timeout=5)
-
-
-def _worker_init(parent: int) -> None:
-    """Leave interrupts to the parent, which stops the pool, and end this worker as soon as the
-    parent is gone (killed before it could stop the pool)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
-
-
-def _exit_with_parent(parent: int) -> None:
-    while os.getppid() == parent:
-        time.sleep(0.2)
-    os._exit(1)
