@@ -164,3 +164,19 @@ def test_executor_arguments_are_checked_before_any_episode(tmp_path, capsys, mon
 def test_the_local_pool_refuses_a_bad_size():
     with pytest.raises(ValueError, match="workers must be an integer >= 1, got 0"):
         LocalPool(0)
+
+
+def test_a_grid_sweep_on_ray_tune_trains_what_the_local_sweep_trains(cluster, tmp_path):
+    from tests.test_sweep import TINY
+
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    base = ["sweep", "--config", str(tmp_path / "tiny.yaml"), "--grid", "n_envs=2"]
+    assert main([*base, "--seeds", "0-1", "--out", str(tmp_path / "ray"), "--executor", "ray"]) == 0
+    assert main([*base, "--seeds", "1", "--out", str(tmp_path / "local")]) == 0
+    summary = json.loads((tmp_path / "ray/summary.json").read_text())
+    assert [(r["seed"], r["status"]) for r in summary["runs"]] == [(0, "complete"), (1, "complete")]
+    assert summary["best"]["config"] == {"n_envs": 2} and summary["best"]["seeds"] == [0, 1]
+    run = summary["runs"][1]["run"]
+    ray_history = (tmp_path / "ray/runs" / run / "eval_history.json").read_text()
+    assert ray_history == (tmp_path / "local/runs" / run / "eval_history.json").read_text()
+    assert ray.is_initialized()

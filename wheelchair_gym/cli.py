@@ -15,6 +15,8 @@ wheelchair-gym table --report FILE [--metrics A,B] [--scenarios A,B] [--controll
                      [--pool | --aggregate [--baseline NAME]] [--markdown]
 wheelchair-gym suite-check --report FILE [--metrics A,B]
 wheelchair-gym train --config FILE [--timesteps N] [--seed S] --out DIR
+wheelchair-gym sweep --config FILE [--seeds 0-4] [--grid KEY=V1,V2 ...] [--search N --space FILE]
+                     [--metric M] --out DIR [--executor local|ray] [--ray-address ADDR]
 """
 
 from __future__ import annotations
@@ -407,6 +409,75 @@ def cmd_suite_check(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+def cmd_sweep(args: argparse.Namespace, console: Console) -> int:
+    """Train a config over seeds x a grid, or an Optuna search, and summarise the runs
+    (docs/scaling.md §5)."""
+    from wheelchair_gym.evaluation.executors import import_ray
+
+    if args.search is not None and args.grid:
+        raise ValueError(
+            "--grid and --search do not go together: a grid lists the configs, a search "
+            "samples them from --space"
+        )
+    if (args.search is None) != (args.space is None):
+        raise ValueError("--search N and --space FILE go together: give both or neither")
+    if args.executor == "ray":
+        import_ray("sweep --executor ray")
+    elif args.ray_address is not None:
+        raise ValueError("--ray-address needs --executor ray")
+    if args.search is not None:
+        try:
+            import optuna  # noqa: F401
+        except ImportError:
+            raise ValueError(
+                "--search needs Optuna, which is not installed: pip install 'wheelchair-gym[ray]'"
+            ) from None
+    from wheelchair_gym.training.sweep import (
+        load_space,
+        make_sweep,
+        parse_grid,
+        run_grid,
+        run_search,
+        summarize,
+        write_summary,
+    )
+
+    sweep = make_sweep(args.config, args.seeds, args.metric, Path(args.out))
+    try:
+        if args.search is not None:
+            space = load_space(args.space)
+            run_search(sweep, args.search, space, args.executor, args.ray_address)
+        else:
+            run_grid(sweep, parse_grid(args.grid), args.executor, args.ray_address)
+    except KeyboardInterrupt:
+        console.print("interrupted; run the same command again to resume")
+        return 130
+    summary = summarize(sweep)
+    paths = write_summary(summary, sweep.out)
+    table = Table(title=f"sweep {escape(str(sweep.out))}: final eval/{args.metric} per run")
+    for col in ("run", "seed", "status", args.metric, "config"):
+        table.add_column(col, justify="right" if col in ("seed", args.metric) else "left")
+    for run in summary["runs"]:
+        value = run["metrics"].get(args.metric)
+        cells = (run["run"], str(run["seed"]), run["status"])
+        config = json.dumps(run["config"], sort_keys=True)
+        table.add_row(*cells, "-" if value is None else f"{value:.4g}", escape(config))
+    console.print(table)
+    best = summary["best"]
+    if best is None:
+        console.print("no config has completed every seed yet")
+    else:
+        console.print(
+            escape(
+                f"best config {best['config_id']} {json.dumps(best['config'], sort_keys=True)}: "
+                f"{args.metric} {best['objective']:.4g} (mean over seeds {best['seeds']})"
+            ),
+            soft_wrap=True,
+        )
+    console.print(escape(f"summary: {paths['json']}  (CSV {paths['csv']})"))
+    return 0
+
+
 def _workers_arg(text: str) -> int:
     try:
         n = int(text)
@@ -546,6 +617,36 @@ def build_parser() -> argparse.ArgumentParser:
     from wheelchair_gym.training.cli import register_cli
 
     register_cli(sub)
+
+    swp = sub.add_parser(
+        "sweep", help="train a config over seeds x a grid, or an Optuna search (resumable)"
+    )
+    swp.add_argument("--config", required=True, help="a shipped config name or a YAML file")
+    swp.add_argument("--seeds", help="a range 0-4 or a list 0,2,5 (default: the config's seeds)")
+    swp.add_argument(
+        "--grid",
+        nargs="+",
+        action="extend",
+        default=[],
+        metavar="KEY=V1,V2",
+        help="dotted config keys and their values, e.g. hyperparameters.learning_rate=1e-4,3e-4",
+    )
+    swp.add_argument("--search", type=int, metavar="N", help="N Optuna trials over --space")
+    swp.add_argument(
+        "--space", help="YAML search space: dotted key -> {low, high[, log]}|{choices}"
+    )
+    swp.add_argument(
+        "--metric", default="rmse_pos", help="the objective, an eval/* metric (default rmse_pos)"
+    )
+    swp.add_argument("--out", required=True, help="output folder (run again to resume)")
+    swp.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="local: one run after another here (default); ray: Ray Tune trials of one CPU",
+    )
+    swp.add_argument("--ray-address", help="join this Ray cluster (default: RAY_ADDRESS or local)")
+    swp.set_defaults(func=cmd_sweep)
     return parser
 
 
