@@ -3,6 +3,7 @@ the argument checks (docs/scaling.md §5)."""
 
 import csv
 import json
+import subprocess
 import sys
 from pathlib import Path
 
@@ -122,3 +123,17 @@ def test_sweep_on_ray_without_the_extra_names_it(tiny, tmp_path, capsys, monkeyp
     text = " ".join(capsys.readouterr().out.split())
     assert "sweep --executor ray needs Ray, which is not installed" in text
     assert "pip install 'wheelchair-gym[ray]'" in text
+
+
+def test_the_package_imports_without_ray_and_optuna():
+    code = (
+        "import sys; sys.modules['ray'] = sys.modules['optuna'] = None\n"
+        "import wheelchair_gym, wheelchair_gym.cli, wheelchair_gym.evaluation.pipeline\n"
+        "import wheelchair_gym.evaluation.executors, wheelchair_gym.training.sweep\n"
+        "print('imported')"
+    )
+    root = Path(__file__).resolve().parents[1]
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 0 and "imported" in done.stdout, done.stderr

@@ -322,7 +322,7 @@ def _fit(sweep: Sweep, address: str | None, trainable, **kwargs) -> None:
             ray.shutdown()
 
 
-def _study(sweep: Sweep, space: dict):
+def _study(sweep: Sweep):
     """The sweep's Optuna study in ``OUT/study.db``; trials killed while running are marked
     failed and queued again with their config."""
     import optuna
@@ -360,7 +360,7 @@ def run_search(
         raise ValueError(f"--search must be a number of trials >= 1, got {n_trials!r}")
     for key, dist in space.items():  # a wrong key fails now, not in a trial
         sweep.resolve({key: dist.choices[0] if hasattr(dist, "choices") else dist.low})
-    study, storage = _study(sweep, space)
+    study, storage = _study(sweep)
     remaining = n_trials - _finished(study)
     if remaining <= 0:
         return
