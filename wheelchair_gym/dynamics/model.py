@@ -18,16 +18,15 @@ State of one robot: ``[x, y, theta, v, w]``, (x, y) the axle midpoint. Arrays ar
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
+import numba
 import numpy as np
 
 from wheelchair_gym.dynamics.params import GRAVITY, RigidBody
-
-Disturbance = Callable[[float], np.ndarray]
-"""Generalised disturbance force ``d(t) = [force N, moment N m]``, shape (2,) or (N, 2)."""
 
 STATE_SIZE = 5
 ROLLING_RESISTANCE = 0.015
@@ -176,17 +175,19 @@ class SinusoidalDisturbance:
 
 @dataclass
 class AnalyticPlant:
-    """Fixed-step RK4 integration of N robots, torques held over each step (zero-order hold).
+    """Fixed-step RK4 integration of N robots, torques held over each step (zero-order hold),
+    as one compiled loop (:func:`_rk4`; docs/equations.md §4).
 
     :param model: the true model of each robot.
-    :param disturbance: d(t) added to the generalised force, or None.
+    :param disturbance: the sinusoidal ``d(t)`` added to the generalised force, or None; each
+        robot reads it at its own episode time (``times`` of :meth:`step`, 0 by default).
     :param rolling_resistance: Crr; each wheel gets ``-Crr (m g / 2) R tanh(phi'/0.05)``, a
         smoothed Coulomb rolling-resistance torque (docs/equations.md §10; Crr ~ 0.01-0.02,
         docs/robots.md §7).
     """
 
     model: DDMRModel
-    disturbance: Disturbance | None = None
+    disturbance: SinusoidalDisturbance | None = None
     rolling_resistance: float = ROLLING_RESISTANCE
 
     def __post_init__(self) -> None:
@@ -194,53 +195,145 @@ class AnalyticPlant:
             raise ValueError(
                 f"rolling_resistance must be a finite Crr >= 0, got {self.rolling_resistance}"
             )
+        d = self.disturbance
+        self._sine = (
+            np.empty(0)
+            if d is None
+            else np.array([d.force, d.moment, 2 * np.pi * d.frequency, d.phase], dtype=float)
+        )
+        self._zero_times = np.zeros(self.model.n)
 
-    def _accelerations(self, v: np.ndarray, w: np.ndarray, force: np.ndarray, t: float):
+    def _args(self, force, held, times):
         mdl = self.model
-        f0 = force[:, 0] + mdl.first_moment * w * w
-        f1 = force[:, 1] - mdl.first_moment * w * v
-        if self.disturbance is not None:
-            d = np.broadcast_to(self.disturbance(t), (mdl.n, 2))
-            f0 = f0 + d[:, 0]
-            f1 = f1 + d[:, 1]
-        if self.rolling_resistance > 0:
-            L, R = mdl.half_track, mdl.wheel_radius
-            per_wheel = self.rolling_resistance * mdl.normal_load / 2  # force at each contact
-            fr = per_wheel * np.tanh((v + w * L) / (0.05 * R))
-            fl = per_wheel * np.tanh((v - w * L) / (0.05 * R))
-            f0 = f0 - (fr + fl)
-            f1 = f1 - L * (fr - fl)
-        det = mdl.m11 * mdl.m22 - mdl.m12 * mdl.m12
-        dv = (mdl.m22 * f0 - mdl.m12 * f1) / det
-        dw = (mdl.m11 * f1 - mdl.m12 * f0) / det
-        return dv, dw
+        per_wheel = self.rolling_resistance * mdl.normal_load / 2  # force at each contact
+        return (
+            force, np.zeros((0, 2)) if held is None else held,
+            self._zero_times if times is None else times, self._sine,
+            mdl.m11, mdl.m12, mdl.m22, mdl.first_moment, mdl.wheel_radius, mdl.half_track,
+            per_wheel, self.rolling_resistance > 0,
+        )  # fmt: skip
 
-    def derivative(self, state: np.ndarray, force: np.ndarray, t: float) -> np.ndarray:
-        """d/dt [x, y, theta, v, w] for generalised input force ``force = C tau``."""
-        theta, v, w = state[:, 2], state[:, 3], state[:, 4]
-        dv, dw = self._accelerations(v, w, force, t)
-        out = np.empty_like(state)
-        out[:, 0] = v * np.cos(theta)
-        out[:, 1] = v * np.sin(theta)
-        out[:, 2] = w
-        out[:, 3] = dv
-        out[:, 4] = dw
+    def step(
+        self,
+        state: np.ndarray,
+        torque: np.ndarray,
+        t: float,
+        dt: float,
+        substeps: int = 1,
+        held: np.ndarray | None = None,
+        times: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """``substeps`` RK4 steps of length ``dt`` from time ``t``; returns the new (N, 5)
+        state. ``held`` (N, 2), a generalised force held over the steps (pushes, the casters),
+        adds to the disturbance, which robot ``i`` reads at ``times[i] + t``."""
+        force = self.model.generalised_force(torque)
+        out = np.array(state, dtype=float)
+        _rk4(out, float(t), float(dt), int(substeps), *self._args(force, held, times))
         return out
 
-    def step(self, state: np.ndarray, torque: np.ndarray, t: float, dt: float) -> np.ndarray:
-        """One RK4 step of length ``dt`` from time ``t``; returns the new (N, 5) state."""
+    def acceleration(
+        self,
+        state: np.ndarray,
+        torque: np.ndarray,
+        t: float,
+        held: np.ndarray | None = None,
+        times: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """q'' = M^-1 (V + C tau + d) at ``state``, shape (N, 2) (``held``, ``times`` as in
+        :meth:`step`)."""
         force = self.model.generalised_force(torque)
-        k1 = self.derivative(state, force, t)
-        k2 = self.derivative(state + (0.5 * dt) * k1, force, t + 0.5 * dt)
-        k3 = self.derivative(state + (0.5 * dt) * k2, force, t + 0.5 * dt)
-        k4 = self.derivative(state + dt * k3, force, t + dt)
-        return state + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        k = np.empty((state.shape[0], STATE_SIZE))
+        spare = np.empty((state.shape[0], 2))
+        _rates(np.asarray(state, dtype=float), k, spare, float(t), *self._args(force, held, times))
+        return k[:, 3:].copy()
 
-    def acceleration(self, state: np.ndarray, torque: np.ndarray, t: float) -> np.ndarray:
-        """q'' = M^-1 (V + C tau + d) at ``state``, shape (N, 2)."""
-        force = self.model.generalised_force(torque)
-        dv, dw = self._accelerations(state[:, 3], state[:, 4], force, t)
-        return np.stack([dv, dw], -1)
+
+@numba.njit(cache=True)
+def _tanh(x, out):
+    """numpy's ``tanh`` of ``x`` into ``out``: numpy's SIMD ``tanh`` rounds differently from
+    libm's, and the ideal plant's records are pinned bit for bit to numpy's (docs/equations.md
+    §4). Once per RK4 stage for all robots."""
+    with numba.objmode():
+        np.tanh(x, out=out)
+
+
+@numba.njit(cache=True)
+def _rates(
+    s, k, spare, tau, force, held, times, sine, m11, m12, m22, first_moment, radius,
+    half_track, per_wheel, rolling,
+):  # fmt: skip
+    """``k = d/dt [x, y, theta, v, w]`` at the states ``s`` (N, 5) and stage time ``tau``:
+    thesis (2.16) with the generalised ``force``, the ``held`` force and the sinusoid ``sine``
+    (``[F, T, 2 pi f, phase]``, empty for none) at ``times + tau``, and the rolling resistance
+    (docs/equations.md §4, §10). ``spare`` (N, 2) is scratch space."""
+    n = s.shape[0]
+    if rolling:
+        for row in range(n):
+            v, w, L = s[row, 3], s[row, 4], half_track[row]
+            scale = 0.05 * radius[row]
+            spare[row, 0] = (v + w * L) / scale
+            spare[row, 1] = (v - w * L) / scale
+        _tanh(spare, spare)
+    for row in range(n):
+        v, w = s[row, 3], s[row, 4]
+        f0 = force[row, 0] + first_moment[row] * w * w
+        f1 = force[row, 1] - first_moment[row] * w * v
+        if held.shape[0] or sine.size:
+            d0 = held[row, 0] if held.shape[0] else 0.0
+            d1 = held[row, 1] if held.shape[0] else 0.0
+            if sine.size:
+                arg = sine[2] * (times[row] + tau)
+                sin0 = sine[0] * math.sin(arg)
+                sin1 = sine[1] * math.sin(arg + sine[3])
+                d0, d1 = (d0 + sin0, d1 + sin1) if held.shape[0] else (sin0, sin1)
+            f0 = f0 + d0
+            f1 = f1 + d1
+        if rolling:
+            fr = per_wheel[row] * spare[row, 0]
+            fl = per_wheel[row] * spare[row, 1]
+            f0 = f0 - (fr + fl)
+            f1 = f1 - half_track[row] * (fr - fl)
+        det = m11[row] * m22[row] - m12[row] * m12[row]
+        k[row, 0] = v * math.cos(s[row, 2])
+        k[row, 1] = v * math.sin(s[row, 2])
+        k[row, 2] = w
+        k[row, 3] = (m22[row] * f0 - m12[row] * f1) / det
+        k[row, 4] = (m11[row] * f1 - m12[row] * f0) / det
+
+
+@numba.njit(cache=True)
+def _rk4(state, t, dt, substeps, *args):
+    """``substeps`` classical RK4 steps of every robot's state (N, 5) in place, from time ``t``
+    (the stages in the order and association of the textbook formula, so that it rounds as the
+    array expression ``x + dt/6 (k1 + 2 (k2 + k3) + k4)`` does)."""
+    n = state.shape[0]
+    k1 = np.empty((n, STATE_SIZE))
+    k2 = np.empty((n, STATE_SIZE))
+    k3 = np.empty((n, STATE_SIZE))
+    k4 = np.empty((n, STATE_SIZE))
+    s = np.empty((n, STATE_SIZE))
+    spare = np.empty((n, 2))
+    half, sixth = 0.5 * dt, dt / 6.0
+    for j in range(substeps):
+        tj = t + j * dt if j else t
+        _rates(state, k1, spare, tj, *args)
+        for row in range(n):
+            for c in range(STATE_SIZE):
+                s[row, c] = state[row, c] + half * k1[row, c]
+        _rates(s, k2, spare, tj + 0.5 * dt, *args)
+        for row in range(n):
+            for c in range(STATE_SIZE):
+                s[row, c] = state[row, c] + half * k2[row, c]
+        _rates(s, k3, spare, tj + 0.5 * dt, *args)
+        for row in range(n):
+            for c in range(STATE_SIZE):
+                s[row, c] = state[row, c] + dt * k3[row, c]
+        _rates(s, k4, spare, tj + dt, *args)
+        for row in range(n):
+            for c in range(STATE_SIZE):
+                state[row, c] = state[row, c] + sixth * (
+                    k1[row, c] + 2.0 * (k2[row, c] + k3[row, c]) + k4[row, c]
+                )
 
 
 def initial_state(n: int, pose: tuple[float, float, float]) -> np.ndarray:

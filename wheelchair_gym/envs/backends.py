@@ -106,11 +106,10 @@ class AnalyticBackend:
         self.cog = np.zeros((n, 3))
         self._margin = FloorPolygonMargin(support_points(robot, anti_tip))
         self._sync_cog(np.arange(n))
-        self.plant = AnalyticPlant(self.model, self._push_force, rolling_resistance)
+        self.plant = AnalyticPlant(self.model, disturbance, rolling_resistance)
         self.state = initial_state(n, (0.0, 0.0, 0.0))
         self._push = np.zeros((n, 2))
         self._held = self._push  # the push (and the casters' force) held over a substep
-        self._t = np.zeros(n)
         self._qdd = np.zeros((n, 2))
 
     def _sync_cog(self, rows: np.ndarray) -> None:
@@ -118,14 +117,6 @@ class AnalyticBackend:
             b = self.bodies[i]
             self.cog[i] = (b.cog_x, b.cog_y, b.cog_z)
         self._margin.prepare(self.cog)
-
-    def _push_force(self, tau: float) -> np.ndarray:
-        """The generalised disturbance ``tau`` s into the control step (pushes, the casters'
-        resistance held over the substep, the sinusoidal disturbance)."""
-        force = self._held
-        if self.disturbance is None:
-            return force
-        return force + self.disturbance.batched(self._t + tau)
 
     def reset_rows(self, rows, payloads, friction, pose, plants=None) -> None:
         rows = np.asarray(rows)
@@ -154,17 +145,16 @@ class AnalyticBackend:
             )
 
     def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
-        self._t = t
         th = self.state[:, 2]
         c, s = np.cos(th), np.sin(th)
         fx = c * push[:, 0] + s * push[:, 1]
         fy = -s * push[:, 0] + c * push[:, 1]
         self._push = np.stack([fx, self.cog[:, 0] * fy - self.cog[:, 1] * fx], -1)
         self._held = self._push
+        plant, h, t_end = self.plant, self.h, self.substeps * self.h
         if self.drive is None:
-            for j in range(self.substeps):
-                self.state = self.plant.step(self.state, torque, j * self.h, self.h)
-            self._qdd = self.plant.acceleration(self.state, torque, self.substeps * self.h)
+            self.state = plant.step(self.state, torque, 0.0, h, self.substeps, self._held, t)
+            self._qdd = plant.acceleration(self.state, torque, t_end, self._held, t)
             return
         delivered = np.zeros_like(torque)
         speeds = self.model.wheel_speeds(self.state[:, 3:5])
@@ -173,13 +163,13 @@ class AnalyticBackend:
             if self.casters is not None:
                 caster = self.casters.step(self.state[:, 3], self.state[:, 4], self.h)
                 self._held = self._push + caster  # held over the substep
-            self.state = self.plant.step(self.state, wheel, j * self.h, self.h)
+            self.state = plant.step(self.state, wheel, j * h, h, 1, self._held, t)
             after = self.model.wheel_speeds(self.state[:, 3:5])
             self.wheel_angles += 0.5 * self.h * (speeds + after)  # trapezoid
             speeds = after
             delivered += wheel
         self.wheel_torque = delivered / self.substeps
-        self._qdd = self.plant.acceleration(self.state, wheel, self.substeps * self.h)
+        self._qdd = plant.acceleration(self.state, wheel, t_end, self._held, t)
 
     def true_state(self) -> PlantState:
         qd = self.state[:, 3:5].copy()
