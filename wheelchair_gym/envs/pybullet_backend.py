@@ -67,13 +67,13 @@ class PybulletBackend:
             return
         delivered = np.zeros((1, 2))
         h = 1.0 / self.cfg.physics_rate
+        world, drive = self.world, self.drive
         for _ in range(self.substeps):
-            wheel = self.drive.step(torque, self.world.drive_wheel_speeds()[None], h)
-            self.world.apply_wheel_torques(wheel[0])
+            wheel = drive.step(torque, world.drive_wheel_speeds()[None], h)
             delivered += wheel
             if pushing:
-                self.world.apply_push(force)
-            self.world.step()
+                world.apply_push(force)
+            world.step(wheel[0])  # the drive's output is finite for finite inputs
         self.wheel_torque = delivered / self.substeps
 
     def true_state(self) -> PlantState:

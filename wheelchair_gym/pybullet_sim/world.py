@@ -313,6 +313,8 @@ class PybulletWorld:
         self._normal = np.zeros(len(self._rolling_joints))
         self._push: tuple[list[float], list[float]] | None = None
         self._steps = 0
+        self._joints_read = self._contacts_read = -1  # the step count of the last reads
+        self._swivel_zero = [0.0] * len(self._swivels)
         self._render_cache = {}
         # hot-path bound calls (BulletClient builds a partial on every attribute access)
         self._get_joint_states = c.getJointStates
@@ -401,18 +403,25 @@ class PybulletWorld:
             raise ValueError(f"force_world must be 3 finite numbers, got {force_world!r}")
         self._push = (f.tolist(), self.composite_cog().tolist())
 
-    def step(self) -> None:
-        """Advance the physics by one ``physics_dt``."""
+    def step(self, torque: np.ndarray | None = None) -> None:
+        """Advance the physics by one ``physics_dt``; ``torque``, if given, replaces the held
+        command first (a finite float (2,) array the caller vouches for, e.g. a motor drive's
+        output).
+
+        One joint-state read and one contact read per step serve the rolling resistance, the
+        casters' swivel resistance, :meth:`drive_wheel_speeds` and :meth:`state`
+        (docs/pybullet.md §3)."""
         rid = self._robot_id
         if rid < 0:
             self._not_ready()
+        if torque is not None:
+            self._torque = torque
         joints = self._rolling_joints
         if self._crr > 0.0 or self._swivel_resists:
-            contacts = self._get_contacts(*self._ground)
             normal = self._normal
             normal[:] = 0.0
             index = self._roll_index
-            for cp in contacts:
+            for cp in self._contacts():
                 k = index.get(cp[3])
                 if k is not None:
                     normal[k] += cp[9]
@@ -420,10 +429,10 @@ class PybulletWorld:
             resist = self._swivel_friction + self._scrub * normal[2:]
             self._set_motors(
                 rid, self._swivels, p.VELOCITY_CONTROL,
-                targetVelocities=[0.0] * len(self._swivels), forces=resist.tolist(),
+                targetVelocities=self._swivel_zero, forces=resist.tolist(),
             )  # fmt: skip
         if self._crr > 0.0:
-            speeds = np.array([s[1] for s in self._get_joint_states(rid, joints)])
+            speeds = np.array([s[1] for s in self._joint_states()])
             forces = -self._crr * normal * self._radii * np.tanh(speeds / ROLLING_EPS)
             forces[:2] += self._torque
         else:
@@ -437,10 +446,26 @@ class PybulletWorld:
         self._step_sim()
         self._steps += 1
 
+    def _joint_states(self) -> list:
+        """``getJointStates`` of the drive wheels and caster axles (in that order), read once
+        per physics step."""
+        if self._joints_read != self._steps:
+            self._joints = self._get_joint_states(self._robot_id, self._rolling_joints)
+            self._joints_read = self._steps
+        return self._joints
+
+    def _contacts(self) -> tuple:
+        """The robot's ground contacts after the last step, read once per physics step."""
+        if self._contacts_read != self._steps:
+            self._contact_points = self._get_contacts(*self._ground)
+            self._contacts_read = self._steps
+        return self._contact_points
+
     def drive_wheel_speeds(self) -> np.ndarray:
         """``[right, left]`` drive-wheel speeds now, rad/s (a motor drive reads them every
         physics step)."""
-        return np.array([s[1] for s in self._get_joint_states(self._robot_id, self._drive)])
+        right, left = self._joint_states()[:2]
+        return np.array([right[1], left[1]])
 
     def _not_ready(self) -> None:
         if self._client is None:
@@ -496,7 +521,7 @@ class PybulletWorld:
         theta = math.atan2(rot[1, 0], rot[0, 0])
         pitch = math.asin(max(-1.0, min(1.0, -rot[2, 0])))
         roll = math.atan2(rot[2, 1], rot[2, 2])
-        drive = self._get_joint_states(rid, self._drive)
+        drive = self._joint_states()[:2]
         wheel_speeds = np.array([s[1] for s in drive])
         wheel_angles = np.array([s[0] for s in drive])
 
@@ -504,7 +529,7 @@ class PybulletWorld:
         pos = np.array([com] + [ls[0] for ls in links])
         cog = self._masses @ pos / self._mass
         support = self._support_points(links)
-        contacts = self._get_contacts(*self._ground)
+        contacts = self._contacts()
         if contacts or self._steps > 0:
             fx = fy = fz = 0.0
             for cp in contacts:  # force on the robot: N n + f1 d1 + f2 d2 (n from floor to robot)
