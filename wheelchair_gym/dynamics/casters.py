@@ -77,14 +77,18 @@ class CasterDrag:
         :func:`_caster_step`)."""
         out = np.empty((self.phi.shape[0], 2))
         _caster_step(
-            np.asarray(v, dtype=float), np.asarray(w, dtype=float), h, self.phi, self.y,
-            self.x, self.d, self.torque[:, 0], self.damping[:, 0], out,
-        )  # fmt: skip
+            np.asarray(v, dtype=float), np.asarray(w, dtype=float), h, out, *self.kernel_args()
+        )
         return out
+
+    def kernel_args(self) -> tuple:
+        """What :func:`_caster_step` takes after ``v, w, h, out`` (a compiled caller that steps
+        the casters itself, e.g. the analytic backend)."""
+        return self.phi, self.y, self.x, self.d, self.torque[:, 0], self.damping[:, 0]
 
 
 @numba.njit(cache=True)
-def _caster_step(v, w, h, phi, y, x_s, d, torque, damping, out):
+def _caster_step(v, w, h, out, phi, y, x_s, d, torque, damping):
     """The module docstring's force and Euler step of ``phi`` for every robot and caster."""
     for row in range(phi.shape[0]):
         force = 0.0

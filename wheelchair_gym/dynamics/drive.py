@@ -352,19 +352,22 @@ class MotorDrive:
                 f"MotorDrive.step needs torque_cmd and wheel_speed shaped {self._shape}, got "
                 f"{cmd.shape} and {w.shape}"
             )
-        if dt != self._dt:
-            self._set_dt(dt)
         out = np.empty(self._shape)
-        ok = _drive_step(
-            cmd, w, out, self._i, self._vb, self._delta, self._gear, self._flank,
-            self._impact, self._fresh, self._decay, self._rb, self._sag, self._fc, self._bv,
-            self._h, self._k, self._imax, self._v, self._r, self._ken,
-            self._jm_dt, self._dt_jm, self._dt2_jm,
-        )  # fmt: skip
-        if not ok:
+        if not _drive_step(cmd, w, out, *self.kernel_args(dt)):
             name, bad = ("torque_cmd", cmd) if not np.isfinite(cmd).all() else ("wheel_speed", w)
             raise ValueError(f"MotorDrive.step: {name} must be finite, got {bad!r}")
         return out
+
+    def kernel_args(self, dt: float) -> tuple:
+        """The state and parameters :func:`_drive_step` takes after ``cmd, w, out`` for steps of
+        ``dt`` s (a compiled caller that steps the drive itself, e.g. the analytic backend)."""
+        if dt != self._dt:
+            self._set_dt(dt)
+        return (
+            self._i, self._vb, self._delta, self._gear, self._flank, self._impact, self._fresh,
+            self._decay, self._rb, self._sag, self._fc, self._bv, self._h, self._k, self._imax,
+            self._v, self._r, self._ken, self._jm_dt, self._dt_jm, self._dt2_jm,
+        )  # fmt: skip
 
 
 @numba.njit(cache=True)

@@ -102,11 +102,11 @@ class DDMRModel:
         return np.stack([np.stack([one, one], -1), np.stack([L, -L], -1)], -2) / R[:, None, None]
 
     def generalised_force(self, torque: np.ndarray) -> np.ndarray:
-        """C tau, shape (N, 2)."""
-        R, L = self.wheel_radius, self.half_track
-        return np.stack(
-            [(torque[:, 0] + torque[:, 1]) / R, L * (torque[:, 0] - torque[:, 1]) / R], -1
-        )
+        """C tau, shape (N, 2) (:func:`_generalised_force`)."""
+        torque = np.asarray(torque, dtype=float)
+        out = np.empty(np.broadcast_shapes(torque.shape, (self.n, 2)))
+        _generalised_force(torque, self.wheel_radius, self.half_track, out)
+        return out
 
     def wheel_torque(self, force: np.ndarray) -> np.ndarray:
         """C^-1 [F, T]: the wheel torques that produce generalised force ``force``, shape (N, 2)."""
@@ -128,10 +128,34 @@ class DDMRModel:
         return np.stack([self.m11 * a0 + self.m12 * a1, self.m12 * a0 + self.m22 * a1], -1)
 
     def wheel_speeds(self, qd: np.ndarray) -> np.ndarray:
-        """Inverse kinematics (2.15) divided by R: wheel angular rates [phi_r', phi_l'], (N, 2)."""
-        v, w = qd[:, 0], qd[:, 1]
-        L = self.half_track
-        return np.stack([(v + w * L), (v - w * L)], -1) / self.wheel_radius[:, None]
+        """Inverse kinematics (2.15) divided by R: wheel angular rates [phi_r', phi_l'], (N, 2)
+        (:func:`_wheel_speeds`)."""
+        qd = np.asarray(qd, dtype=float)
+        out = np.empty(np.broadcast_shapes(qd.shape, (self.n, 2)))
+        _wheel_speeds(qd, self.wheel_radius, self.half_track, out)
+        return out
+
+
+@numba.njit(cache=True)
+def _generalised_force(torque, radius, half_track, out):
+    """``out = C tau = [(tau_r + tau_l) / R, L (tau_r - tau_l) / R]`` (thesis 2.16) for every
+    row; a one-row ``torque`` or model broadcasts over the other's rows."""
+    for row in range(out.shape[0]):
+        i, m = min(row, torque.shape[0] - 1), min(row, radius.shape[0] - 1)
+        right, left = torque[i, 0], torque[i, 1]
+        out[row, 0] = (right + left) / radius[m]
+        out[row, 1] = half_track[m] * (right - left) / radius[m]
+
+
+@numba.njit(cache=True)
+def _wheel_speeds(qd, radius, half_track, out):
+    """``out = [(v + w L) / R, (v - w L) / R]`` (thesis 2.15) for every row; a one-row ``qd``
+    or model broadcasts over the other's rows."""
+    for row in range(out.shape[0]):
+        i, m = min(row, qd.shape[0] - 1), min(row, radius.shape[0] - 1)
+        v, w, L = qd[i, 0], qd[i, 1], half_track[m]
+        out[row, 0] = (v + w * L) / radius[m]
+        out[row, 1] = (v - w * L) / radius[m]
 
 
 class BoundedDisturbance(Protocol):
@@ -203,15 +227,20 @@ class AnalyticPlant:
         )
         self._zero_times = np.zeros(self.model.n)
 
-    def _args(self, force, held, times):
+    def kernel_args(self, times: np.ndarray | None = None) -> tuple:
+        """What :func:`_rates` takes after the force and the held force, for robots at episode
+        times ``times`` (a compiled caller that steps the plant itself, e.g. the analytic
+        backend's real plant)."""
         mdl = self.model
         per_wheel = self.rolling_resistance * mdl.normal_load / 2  # force at each contact
         return (
-            force, np.zeros((0, 2)) if held is None else held,
             self._zero_times if times is None else times, self._sine,
             mdl.m11, mdl.m12, mdl.m22, mdl.first_moment, mdl.wheel_radius, mdl.half_track,
             per_wheel, self.rolling_resistance > 0,
         )  # fmt: skip
+
+    def _args(self, force, held, times):
+        return (force, np.zeros((0, 2)) if held is None else held, *self.kernel_args(times))
 
     def step(
         self,

@@ -12,14 +12,18 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Protocol
 
+import numba
 import numpy as np
 
-from wheelchair_gym.dynamics.casters import CasterDrag
-from wheelchair_gym.dynamics.drive import MotorDrive
+from wheelchair_gym.dynamics.casters import CasterDrag, _caster_step
+from wheelchair_gym.dynamics.drive import MotorDrive, _drive_step
 from wheelchair_gym.dynamics.model import (
     AnalyticPlant,
     DDMRModel,
     SinusoidalDisturbance,
+    _generalised_force,
+    _rk4,
+    _wheel_speeds,
     initial_state,
 )
 from wheelchair_gym.dynamics.params import GRAVITY, AntiTip, Payload, RigidBody, RobotParams
@@ -156,18 +160,22 @@ class AnalyticBackend:
             self.state = plant.step(self.state, torque, 0.0, h, self.substeps, self._held, t)
             self._qdd = plant.acceleration(self.state, torque, t_end, self._held, t)
             return
-        delivered = np.zeros_like(torque)
-        speeds = self.model.wheel_speeds(self.state[:, 3:5])
-        for j in range(self.substeps):
-            wheel = self.drive.step(torque, speeds, self.h)
-            if self.casters is not None:
-                caster = self.casters.step(self.state[:, 3], self.state[:, 4], self.h)
-                self._held = self._push + caster  # held over the substep
-            self.state = plant.step(self.state, wheel, j * h, h, 1, self._held, t)
-            after = self.model.wheel_speeds(self.state[:, 3:5])
-            self.wheel_angles += 0.5 * self.h * (speeds + after)  # trapezoid
-            speeds = after
-            delivered += wheel
+        wheel = np.empty_like(self.wheel_torque)
+        delivered = np.empty_like(self.wheel_torque)
+        if self.casters is not None:
+            self._held = np.empty_like(self._push)
+            casters = self.casters.kernel_args()
+        else:
+            casters = _NO_CASTERS
+        mdl = self.model
+        ok = _drive_substeps(
+            self.state, np.ascontiguousarray(torque, dtype=float), self._push, h, self.substeps,
+            self.wheel_angles, delivered, self._held, wheel, self.drive.kernel_args(h),
+            self.casters is not None, casters, plant.kernel_args(t), mdl.wheel_radius,
+            mdl.half_track,
+        )  # fmt: skip
+        if not ok:
+            raise ValueError(f"the motor drive got a non-finite torque command {torque!r}")
         self.wheel_torque = delivered / self.substeps
         self._qdd = plant.acceleration(self.state, wheel, t_end, self._held, t)
 
@@ -206,3 +214,44 @@ class AnalyticBackend:
 
     def close(self) -> None:
         """Nothing to release."""
+
+
+_NO_CASTERS = (np.zeros((0, 0)), np.zeros(0), 0.0, 1.0, np.zeros(0), np.zeros(0))
+"""Placeholder arguments of :func:`_caster_step` for a backend without casters."""
+
+
+@numba.njit(cache=True)
+def _drive_substeps(
+    state, torque, push, h, substeps, wheel_angles, delivered, held, wheel, drive, casters_on,
+    casters, plant, radius, half_track,
+):  # fmt: skip
+    """One control step of the real plant's substeps, compiled: per substep the motor drive at
+    the substep's wheel speeds, the casters' force held with the push over it, one RK4 step
+    (docs/equations.md §4, §8, §12), the wheel angles by the trapezoid rule. ``state``,
+    ``wheel_angles`` and the drive's and casters' state advance in place; ``delivered`` gets the
+    drive's summed torque, ``wheel`` the last substep's, ``held`` the last held force. False
+    (at the substep reached) when the drive got a non-finite input."""
+    n = state.shape[0]
+    speeds = np.empty((n, 2))
+    after = np.empty((n, 2))
+    force = np.empty((n, 2))
+    caster = np.zeros((n, 2))
+    _wheel_speeds(state[:, 3:5], radius, half_track, speeds)
+    delivered[:] = 0.0
+    for j in range(substeps):
+        if not _drive_step(torque, speeds, wheel, *drive):
+            return False
+        if casters_on:
+            _caster_step(state[:, 3], state[:, 4], h, caster, *casters)
+            for row in range(n):
+                held[row, 0] = push[row, 0] + caster[row, 0]
+                held[row, 1] = push[row, 1] + caster[row, 1]
+        _generalised_force(wheel, radius, half_track, force)
+        _rk4(state, j * h, h, 1, force, held, *plant)
+        _wheel_speeds(state[:, 3:5], radius, half_track, after)
+        for row in range(n):
+            for c in range(2):
+                wheel_angles[row, c] += 0.5 * h * (speeds[row, c] + after[row, c])
+                speeds[row, c] = after[row, c]
+                delivered[row, c] += wheel[row, c]
+    return True
