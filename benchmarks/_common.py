@@ -64,9 +64,12 @@ def time_per_call(
         for _ in range(number):
             fn()
         samples.append((time.perf_counter() - start) / number)
+    q25, _, q75 = statistics.quantiles(samples, n=4)
     return {
         "min": min(samples),
         "median": statistics.median(samples),
+        "q25": q25,
+        "q75": q75,
         "number": number,
         "repeat": repeat,
     }

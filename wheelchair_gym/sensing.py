@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from wheelchair_gym.control.kinematic import wrap_angle
@@ -670,31 +671,12 @@ class PoseEstimator:
         return self.pose.copy()
 
     def _predict(self, odo: np.ndarray) -> None:
-        last = np.where((self._count == 0)[:, None], odo, self._last)
-        dth = odo[:, 2] - last[:, 2]
-        mid = last[:, 2] + dth / 2
-        c, s = np.cos(mid), np.sin(mid)
-        ds = (odo[:, 0] - last[:, 0]) * c + (odo[:, 1] - last[:, 1]) * s
-        # The estimate's midpoint heading is the odometry's plus the correction's rotation.
-        ct, st = self._cos_sin
-        c, s = c * ct - s * st, s * ct + c * st
-        P = _shear(self._P, -ds * s, ds * c)
-        L = self.half_track
-        a, b, half = ds * s / (4 * L), ds * c / (4 * L), 1 / (2 * L)
-        q_r = self.wheel_variance * np.abs(ds + L * dth)
-        q_l = self.wheel_variance * np.abs(ds - L * dth)
-        for q, g in (
-            (q_r, (c / 2 - a, s / 2 + b, half)),
-            (q_l, (c / 2 + a, s / 2 - b, -half)),
-        ):
-            qg0, qg1 = q * g[0], q * g[1]
-            P[0] += qg0 * g[0]
-            P[1] += qg0 * g[1]
-            P[2] += qg0 * g[2]
-            P[3] += qg1 * g[1]
-            P[4] += qg1 * g[2]
-            P[5] += q * (g[2] * g[2])
-        self._P = P
+        """The prediction of the class docstring, one compiled loop over the rows
+        (:func:`_predict_rows`)."""
+        _predict_rows(
+            odo, self._last, self._count, self._cos_sin, self._P, self.half_track,
+            self.wheel_variance,
+        )  # fmt: skip
 
     def _correct(self, odo: np.ndarray, t: np.ndarray, fix) -> None:
         available, z, fix_time = fix
@@ -731,6 +713,48 @@ class PoseEstimator:
         self._fixed[rows] = self._count[rows]
 
 
+@numba.njit(cache=True)
+def _predict_rows(odo, last, count, cos_sin, P, half_track, wheel_variance):
+    """:class:`PoseEstimator`'s prediction of ``P`` (its six entries along axis 0, in place)
+    from the odometry increment ``last -> odo`` of each row (none in a row's first step)."""
+    L = half_track
+    for row in range(odo.shape[0]):
+        o0, o1, o2 = odo[row, 0], odo[row, 1], odo[row, 2]
+        l0, l1, l2 = (o0, o1, o2) if count[row] == 0 else (last[row, 0], last[row, 1], last[row, 2])
+        dth = o2 - l2
+        mid = l2 + dth / 2
+        c, s = math.cos(mid), math.sin(mid)
+        ds = (o0 - l0) * c + (o1 - l1) * s
+        # the estimate's midpoint heading is the odometry's plus the correction's rotation
+        ct, st = cos_sin[0, row], cos_sin[1, row]
+        c, s = c * ct - s * st, s * ct + c * st
+        _shear_row(P, row, -ds * s, ds * c)
+        a, b, half = ds * s / (4 * L), ds * c / (4 * L), 1 / (2 * L)
+        for q, g0, g1, g2 in (
+            (wheel_variance * abs(ds + L * dth), c / 2 - a, s / 2 + b, half),
+            (wheel_variance * abs(ds - L * dth), c / 2 + a, s / 2 - b, -half),
+        ):
+            qg0, qg1 = q * g0, q * g1
+            P[0, row] += qg0 * g0
+            P[1, row] += qg0 * g1
+            P[2, row] += qg0 * g2
+            P[3, row] += qg1 * g1
+            P[4, row] += qg1 * g2
+            P[5, row] += q * (g2 * g2)
+
+
+@numba.njit(cache=True)
+def _shear_row(P, row, ux, uy):
+    """Column ``row`` of ``P`` (six entries along axis 0) replaced by ``F P F^T``,
+    ``F = I + [ux, uy, 0]^T e_3^T`` (:func:`_shear`)."""
+    xx, xy, xt, yy, yt, tt = P[0, row], P[1, row], P[2, row], P[3, row], P[4, row], P[5, row]
+    P[0, row] = xx + ux * (2 * xt + tt * ux)
+    P[1, row] = xy + ux * yt + uy * xt + tt * ux * uy
+    P[2, row] = xt + tt * ux
+    P[3, row] = yy + uy * (2 * yt + tt * uy)
+    P[4, row] = yt + tt * uy
+
+
 _UPPER = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
 """The six independent entries of a symmetric 3 x 3 matrix, in the order the estimator stores
 them: xx, xy, x theta, yy, y theta, theta theta."""
@@ -761,15 +785,17 @@ def _inverse(p: np.ndarray) -> np.ndarray:
 
 def _shear(p: np.ndarray, ux: np.ndarray, uy: np.ndarray) -> np.ndarray:
     """``F P F^T`` for ``F = I + [ux, uy, 0]^T e_3^T`` (a heading error turning into position
-    error over a displacement), ``P`` as its six entries along axis 0 (a new array)."""
-    xx, xy, xt, yy, yt, tt = p
-    return np.stack(
-        [
-            xx + ux * (2 * xt + tt * ux),
-            xy + ux * yt + uy * xt + tt * ux * uy,
-            xt + tt * ux,
-            yy + uy * (2 * yt + tt * uy),
-            yt + tt * uy,
-            np.broadcast_to(tt, np.broadcast_shapes(tt.shape, ux.shape)),
-        ]
+    error over a displacement), ``P`` as its six entries along axis 0 (a new array;
+    :func:`_shear_row` per column)."""
+    out = np.array(p, dtype=float)
+    _shear_columns(
+        out, *(np.ascontiguousarray(np.broadcast_to(u, out.shape[1:])) for u in (ux, uy))
     )
+    return out
+
+
+@numba.njit(cache=True)
+def _shear_columns(P, ux, uy):
+    """Every column of ``P`` through :func:`_shear_row`, in place."""
+    for row in range(P.shape[1]):
+        _shear_row(P, row, ux[row], uy[row])
