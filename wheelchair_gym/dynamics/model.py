@@ -226,6 +226,9 @@ class AnalyticPlant:
             else np.array([d.force, d.moment, 2 * np.pi * d.frequency, d.phase], dtype=float)
         )
         self._zero_times = np.zeros(self.model.n)
+        # scratch space of the rolling resistance's tanh, allocated here (a numpy array that
+        # numba's objmode boxes without copying, unlike one allocated inside the kernel)
+        self._spare = np.empty((self.model.n, 2))
 
     def kernel_args(self, times: np.ndarray | None = None) -> tuple:
         """What :func:`_rates` takes after the force and the held force, for robots at episode
@@ -234,7 +237,7 @@ class AnalyticPlant:
         mdl = self.model
         per_wheel = self.rolling_resistance * mdl.normal_load / 2  # force at each contact
         return (
-            self._zero_times if times is None else times, self._sine,
+            self._spare, self._zero_times if times is None else times, self._sine,
             mdl.m11, mdl.m12, mdl.m22, mdl.first_moment, mdl.wheel_radius, mdl.half_track,
             per_wheel, self.rolling_resistance > 0,
         )  # fmt: skip
@@ -272,23 +275,28 @@ class AnalyticPlant:
         :meth:`step`)."""
         force = self.model.generalised_force(torque)
         k = np.empty((state.shape[0], STATE_SIZE))
-        spare = np.empty((state.shape[0], 2))
-        _rates(np.asarray(state, dtype=float), k, spare, float(t), *self._args(force, held, times))
+        _rates(np.asarray(state, dtype=float), k, float(t), *self._args(force, held, times))
         return k[:, 3:].copy()
+
+
+_SATURATED = 20.0
+"""Beyond this argument float64 ``tanh`` is +-1 exactly (from 19.06 on, where ``1 - tanh`` falls
+below half an ulp of 1)."""
 
 
 @numba.njit(cache=True)
 def _tanh(x, out):
     """numpy's ``tanh`` of ``x`` into ``out``: numpy's SIMD ``tanh`` rounds differently from
     libm's, and the ideal plant's records are pinned bit for bit to numpy's (docs/equations.md
-    §4). Once per RK4 stage for all robots."""
+    §4). Once per RK4 stage for all robots, unless every wheel's argument is beyond
+    :data:`_SATURATED`."""
     with numba.objmode():
         np.tanh(x, out=out)
 
 
 @numba.njit(cache=True)
 def _rates(
-    s, k, spare, tau, force, held, times, sine, m11, m12, m22, first_moment, radius,
+    s, k, tau, force, held, spare, times, sine, m11, m12, m22, first_moment, radius,
     half_track, per_wheel, rolling,
 ):  # fmt: skip
     """``k = d/dt [x, y, theta, v, w]`` at the states ``s`` (N, 5) and stage time ``tau``:
@@ -297,12 +305,23 @@ def _rates(
     (docs/equations.md §4, §10). ``spare`` (N, 2) is scratch space."""
     n = s.shape[0]
     if rolling:
+        unsaturated = False
         for row in range(n):
             v, w, L = s[row, 3], s[row, 4], half_track[row]
             scale = 0.05 * radius[row]
             spare[row, 0] = (v + w * L) / scale
             spare[row, 1] = (v - w * L) / scale
-        _tanh(spare, spare)
+            rolling_r, rolling_l = (
+                abs(spare[row, 0]) >= _SATURATED,
+                abs(spare[row, 1]) >= _SATURATED,
+            )
+            unsaturated |= not (rolling_r and rolling_l)  # NaN too
+        if unsaturated:
+            _tanh(spare, spare)
+        else:  # every wheel rolling: tanh is +-1 exactly, in numpy's as in any libm
+            for row in range(n):
+                spare[row, 0] = math.copysign(1.0, spare[row, 0])
+                spare[row, 1] = math.copysign(1.0, spare[row, 1])
     for row in range(n):
         v, w = s[row, 3], s[row, 4]
         f0 = force[row, 0] + first_moment[row] * w * w
@@ -341,23 +360,22 @@ def _rk4(state, t, dt, substeps, *args):
     k3 = np.empty((n, STATE_SIZE))
     k4 = np.empty((n, STATE_SIZE))
     s = np.empty((n, STATE_SIZE))
-    spare = np.empty((n, 2))
     half, sixth = 0.5 * dt, dt / 6.0
     for j in range(substeps):
         tj = t + j * dt if j else t
-        _rates(state, k1, spare, tj, *args)
+        _rates(state, k1, tj, *args)
         for row in range(n):
             for c in range(STATE_SIZE):
                 s[row, c] = state[row, c] + half * k1[row, c]
-        _rates(s, k2, spare, tj + 0.5 * dt, *args)
+        _rates(s, k2, tj + 0.5 * dt, *args)
         for row in range(n):
             for c in range(STATE_SIZE):
                 s[row, c] = state[row, c] + half * k2[row, c]
-        _rates(s, k3, spare, tj + 0.5 * dt, *args)
+        _rates(s, k3, tj + 0.5 * dt, *args)
         for row in range(n):
             for c in range(STATE_SIZE):
                 s[row, c] = state[row, c] + dt * k3[row, c]
-        _rates(s, k4, spare, tj + dt, *args)
+        _rates(s, k4, tj + dt, *args)
         for row in range(n):
             for c in range(STATE_SIZE):
                 state[row, c] = state[row, c] + sixth * (
