@@ -58,6 +58,8 @@ def _stdout_silenced():
 
 ROLLING_EPS = 0.05
 """rad/s; rolling resistance ``-Crr N r tanh(phi'/ROLLING_EPS)``, as the analytic plant."""
+_TANH_SATURATED = 20.0
+"""Beyond this argument float64 ``tanh`` is +-1 exactly (1 - tanh is below half an ulp)."""
 
 _FLAGS = p.URDF_USE_IMPLICIT_CYLINDER | p.URDF_USE_INERTIA_FROM_FILE
 _DRIVE = ("wheel_right_joint", "wheel_left_joint")
@@ -310,7 +312,6 @@ class PybulletWorld:
         self._swivel_resists = caster_friction > 0 or caster_scrub > 0
         self._crr = float(rolling_resistance)
         self._torque = np.zeros(2)
-        self._normal = np.zeros(len(self._rolling_joints))
         self._push: tuple[list[float], list[float]] | None = None
         self._steps = 0
         self._joints_read = self._contacts_read = -1  # the step count of the last reads
@@ -349,7 +350,7 @@ class PybulletWorld:
         for j in casters:
             shape = c.getCollisionShapeData(rid, j)[0]
             radii.append(float(shape[3][1]))  # cylinder dimensions: (length, radius, 0)
-        self._radii = np.array(radii)
+        self._radii = radii
         # support polygon, counter-clockwise from above: right drive, casters by y, left drive
         com, orn = c.getBasePositionAndOrientation(rid)
         left = np.array(c.getMatrixFromQuaternion(orn)[1::3])
@@ -418,33 +419,46 @@ class PybulletWorld:
             self._torque = torque
         joints = self._rolling_joints
         if self._crr > 0.0 or self._swivel_resists:
-            normal = self._normal
-            normal[:] = 0.0
+            normal = [0.0] * len(joints)
             index = self._roll_index
             for cp in self._contacts():
                 k = index.get(cp[3])
                 if k is not None:
                     normal[k] += cp[9]
         if self._swivel_resists:  # a velocity motor held at 0 with a bounded force: Coulomb
-            resist = self._swivel_friction + self._scrub * normal[2:]
+            friction, scrub = self._swivel_friction, self._scrub
             self._set_motors(
-                rid, self._swivels, p.VELOCITY_CONTROL,
-                targetVelocities=self._swivel_zero, forces=resist.tolist(),
+                rid, self._swivels, p.VELOCITY_CONTROL, targetVelocities=self._swivel_zero,
+                forces=[friction + scrub * n for n in normal[2:]],
             )  # fmt: skip
+        tau_r, tau_l = float(self._torque[0]), float(self._torque[1])
         if self._crr > 0.0:
-            speeds = np.array([s[1] for s in self._joint_states()])
-            forces = -self._crr * normal * self._radii * np.tanh(speeds / ROLLING_EPS)
-            forces[:2] += self._torque
+            crr = -self._crr
+            forces = [
+                crr * n * r * t
+                for n, r, t in zip(normal, self._radii, self._rolling_tanh(), strict=True)
+            ]
+            forces[0] += tau_r
+            forces[1] += tau_l
         else:
-            forces = np.zeros(len(joints))
-            forces[:2] = self._torque
-        self._set_motors(rid, joints, p.TORQUE_CONTROL, forces=forces.tolist())
+            forces = [tau_r, tau_l] + [0.0] * (len(joints) - 2)
+        self._set_motors(rid, joints, p.TORQUE_CONTROL, forces=forces)
         if self._push is not None:
             force, point = self._push
             self._push = None
             self.client.applyExternalForce(rid, -1, force, point, p.WORLD_FRAME)
         self._step_sim()
         self._steps += 1
+
+    def _rolling_tanh(self) -> list[float]:
+        """``tanh(phi' / ROLLING_EPS)`` of every drive wheel and caster wheel: numpy's ``tanh``
+        (the records are pinned to it), or +-1 exactly when every argument is beyond 20, where
+        float64 ``tanh`` saturates (plain floats: numpy's per-call cost exceeds the arithmetic
+        on these 2-4 numbers)."""
+        args = [s[1] / ROLLING_EPS for s in self._joint_states()]
+        if all(abs(x) >= _TANH_SATURATED for x in args):
+            return [math.copysign(1.0, x) for x in args]
+        return np.tanh(args).tolist()
 
     def _joint_states(self) -> list:
         """``getJointStates`` of the drive wheels and caster axles (in that order), read once
