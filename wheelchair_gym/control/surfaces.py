@@ -54,8 +54,11 @@ def spow(x: ArrayLike, a: float) -> np.ndarray:
     :return: array (numpy scalar for scalar ``x``) of the shape of ``x``.
     """
     x = np.asarray(x, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    if a > 0:  # no pole: nothing to silence (np.errstate costs more than the arithmetic)
         out = np.sign(x) * np.abs(x) ** a
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = np.sign(x) * np.abs(x) ** a
     return out[()] if out.ndim == 0 else out
 
 

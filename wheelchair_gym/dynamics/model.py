@@ -91,9 +91,8 @@ class DDMRModel:
         )
 
     def coriolis(self, qd: np.ndarray) -> np.ndarray:
-        """V(q') = [m d w^2, -m d w v], shape (N, 2)."""
-        v, w = qd[..., 0], qd[..., 1]
-        return np.stack([self.first_moment * w * w, -self.first_moment * w * v], -1)
+        """V(q') = [m d w^2, -m d w v], shape (N, 2) (:func:`_coriolis`)."""
+        return self._rows(_coriolis, qd, self.first_moment)
 
     def input_matrix(self) -> np.ndarray:
         """C = (1/R) [[1, 1], [L, -L]], shape (N, 2, 2)."""
@@ -103,16 +102,12 @@ class DDMRModel:
 
     def generalised_force(self, torque: np.ndarray) -> np.ndarray:
         """C tau, shape (N, 2) (:func:`_generalised_force`)."""
-        torque = np.asarray(torque, dtype=float)
-        out = np.empty(np.broadcast_shapes(torque.shape, (self.n, 2)))
-        _generalised_force(torque, self.wheel_radius, self.half_track, out)
-        return out
+        return self._rows(_generalised_force, torque, self.wheel_radius, self.half_track)
 
     def wheel_torque(self, force: np.ndarray) -> np.ndarray:
-        """C^-1 [F, T]: the wheel torques that produce generalised force ``force``, shape (N, 2)."""
-        R, L = self.wheel_radius, self.half_track
-        f, t = force[:, 0], force[:, 1]
-        return np.stack([R * (f + t / L) / 2, R * (f - t / L) / 2], -1)
+        """C^-1 [F, T]: the wheel torques that produce generalised force ``force``, shape (N, 2)
+        (:func:`_wheel_torque`)."""
+        return self._rows(_wheel_torque, force, self.wheel_radius, self.half_track)
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """M^-1 rhs for a (N, 2) right-hand side (closed-form 2x2 inverse)."""
@@ -123,17 +118,52 @@ class DDMRModel:
         )
 
     def multiply(self, qdd: np.ndarray) -> np.ndarray:
-        """M qdd for a (N, 2) array."""
-        a0, a1 = qdd[:, 0], qdd[:, 1]
-        return np.stack([self.m11 * a0 + self.m12 * a1, self.m12 * a0 + self.m22 * a1], -1)
+        """M qdd for a (N, 2) array (:func:`_multiply`)."""
+        return self._rows(_multiply, qdd, self.m11, self.m12, self.m22)
 
     def wheel_speeds(self, qd: np.ndarray) -> np.ndarray:
         """Inverse kinematics (2.15) divided by R: wheel angular rates [phi_r', phi_l'], (N, 2)
         (:func:`_wheel_speeds`)."""
-        qd = np.asarray(qd, dtype=float)
-        out = np.empty(np.broadcast_shapes(qd.shape, (self.n, 2)))
-        _wheel_speeds(qd, self.wheel_radius, self.half_track, out)
+        return self._rows(_wheel_speeds, qd, self.wheel_radius, self.half_track)
+
+    def _rows(self, kernel, x: np.ndarray, *coefficients: np.ndarray) -> np.ndarray:
+        """``kernel(x, *coefficients, out)`` over the rows of ``x`` (k, 2) and of the model,
+        one of them broadcast over the other's (a one-row model and k robots, or the reverse):
+        compiled loops, since numpy's per-call cost dominates these 2-column formulas."""
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        out = np.empty(np.broadcast_shapes(x.shape, (self.n, 2)))
+        kernel(x, *coefficients, out)
         return out
+
+
+@numba.njit(cache=True)
+def _coriolis(qd, first_moment, out):
+    """``out = V(q') = [m d w^2, -m d w v]`` (thesis 2.16) for every row."""
+    for row in range(out.shape[0]):
+        i, m = min(row, qd.shape[0] - 1), min(row, first_moment.shape[0] - 1)
+        v, w = qd[i, 0], qd[i, 1]
+        out[row, 0] = first_moment[m] * w * w
+        out[row, 1] = -first_moment[m] * w * v
+
+
+@numba.njit(cache=True)
+def _wheel_torque(force, radius, half_track, out):
+    """``out = C^-1 [F, T] = [R (F + T/L) / 2, R (F - T/L) / 2]`` for every row."""
+    for row in range(out.shape[0]):
+        i, m = min(row, force.shape[0] - 1), min(row, radius.shape[0] - 1)
+        f, t, R, L = force[i, 0], force[i, 1], radius[m], half_track[m]
+        out[row, 0] = R * (f + t / L) / 2
+        out[row, 1] = R * (f - t / L) / 2
+
+
+@numba.njit(cache=True)
+def _multiply(qdd, m11, m12, m22, out):
+    """``out = M q''`` for every row."""
+    for row in range(out.shape[0]):
+        i, m = min(row, qdd.shape[0] - 1), min(row, m11.shape[0] - 1)
+        a0, a1 = qdd[i, 0], qdd[i, 1]
+        out[row, 0] = m11[m] * a0 + m12[m] * a1
+        out[row, 1] = m12[m] * a0 + m22[m] * a1
 
 
 @numba.njit(cache=True)
