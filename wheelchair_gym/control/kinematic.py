@@ -8,8 +8,10 @@ differentiation), so that a C2 reference gives a continuous ``q''_r``.
 from __future__ import annotations
 
 import abc
+import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from wheelchair_gym.trajectories import ReferenceSample
@@ -104,19 +106,45 @@ class KanayamaLaw(KinematicController):
         self.kth = positive("kth", kth)
 
     def __call__(self, pose, qd, ref):
-        x, y, th = pose[:, 0], pose[:, 1], pose[:, 2]
-        v, w = qd[:, 0], qd[:, 1]
-        c, s = np.cos(th), np.sin(th)
-        dx, dy = ref.x - x, ref.y - y
+        """The command of every robot, one compiled loop (:func:`_kanayama`)."""
+        pose, qd = np.asarray(pose, dtype=float), np.asarray(qd, dtype=float)
+        fields = [
+            np.asarray(getattr(ref, k), dtype=float).reshape(-1)
+            for k in ("x", "y", "theta", "v", "w", "dv", "dw")
+        ]
+        sizes = [pose.shape[0], qd.shape[0], *(f.size for f in fields)]
+        rows = max(sizes)
+        if any(k not in (1, rows) for k in sizes):
+            raise ValueError("pose, qd and the reference must have one row or the same rows")
+        out = np.empty((2, rows, 2))
+        _kanayama(pose, qd, *fields, self.kx, self.ky, self.kth, out[0], out[1])
+        return VelocityCommand(qd=out[0], qdd=out[1])
+
+
+_wrap = numba.njit(cache=True)(wrap_angle)
+
+
+@numba.njit(cache=True)
+def _kanayama(pose, qd, rx, ry, rth, rv, rw, rdv, rdw, kx, ky, kth, cmd, dcmd):
+    """:class:`KanayamaLaw` for every row (a one-row input broadcast over the others)."""
+    for row in range(cmd.shape[0]):
+        i, j = min(row, pose.shape[0] - 1), min(row, qd.shape[0] - 1)
+        r = min(row, rx.size - 1)
+        x, y, th = pose[i, 0], pose[i, 1], pose[i, 2]
+        v, w = qd[j, 0], qd[j, 1]
+        ref_v, ref_w = rv[min(row, rv.size - 1)], rw[min(row, rw.size - 1)]
+        ref_dv, ref_dw = rdv[min(row, rdv.size - 1)], rdw[min(row, rdw.size - 1)]
+        c, s = math.cos(th), math.sin(th)
+        dx, dy = rx[r] - x, ry[min(row, ry.size - 1)] - y
         ex = c * dx + s * dy
         ey = -s * dx + c * dy
-        eth = wrap_angle(ref.theta - th)
-        dex = w * ey - v + ref.v * np.cos(eth)
-        dey = -w * ex + ref.v * np.sin(eth)
-        deth = ref.w - w
-        lateral = self.ky * ey + self.kth * np.sin(eth)
-        v_cmd = ref.v * np.cos(eth) + self.kx * ex
-        w_cmd = ref.w + ref.v * lateral
-        dv_cmd = ref.dv * np.cos(eth) - ref.v * np.sin(eth) * deth + self.kx * dex
-        dw_cmd = ref.dw + ref.dv * lateral + ref.v * (self.ky * dey + self.kth * np.cos(eth) * deth)
-        return VelocityCommand(qd=np.stack([v_cmd, w_cmd], -1), qdd=np.stack([dv_cmd, dw_cmd], -1))
+        eth = _wrap(rth[min(row, rth.size - 1)] - th)
+        cos_e, sin_e = math.cos(eth), math.sin(eth)
+        dex = w * ey - v + ref_v * cos_e
+        dey = -w * ex + ref_v * sin_e
+        deth = ref_w - w
+        lateral = ky * ey + kth * sin_e
+        cmd[row, 0] = ref_v * cos_e + kx * ex
+        cmd[row, 1] = ref_w + ref_v * lateral
+        dcmd[row, 0] = ref_dv * cos_e - ref_v * sin_e * deth + kx * dex
+        dcmd[row, 1] = ref_dw + ref_dv * lateral + ref_v * (ky * dey + kth * cos_e * deth)

@@ -7,12 +7,14 @@ both compute observations, rewards and episode ends with the same code.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
+import numba
 import numpy as np
 
 from wheelchair_gym.control.factory import make_controller, switching_gains
-from wheelchair_gym.control.kinematic import wrap_angle
+from wheelchair_gym.control.kinematic import _wrap
 from wheelchair_gym.dynamics.params import Payload
 from wheelchair_gym.envs.backends import Backend, PlantState
 from wheelchair_gym.envs.config import TrackingConfig
@@ -85,6 +87,7 @@ class TrackingCore:
         self.dt = cfg.control_dt
         self.episode_steps = int(round(cfg.duration / self.dt))
         self.preview_steps = np.rint(np.array(PREVIEW_TIMES) / self.dt).astype(np.int64)
+        self._preview_times = np.array(PREVIEW_TIMES)
         self.reference = Reference(
             cfg.make_trajectory(), self.dt, self.episode_steps + int(self.preview_steps[-1])
         )
@@ -311,37 +314,64 @@ class TrackingCore:
 
     def observe(self) -> np.ndarray:
         """The float32 observation of every robot (names in :data:`OBS_NAMES`) from the state
-        estimate at the current control instant."""
-        pose, qd, ref = self.estimator.pose, self.estimator.qd, self.ref_now
-        cmd = self.outer.current
-        th = pose[:, 2]
-        c, s = np.cos(th), np.sin(th)
+        estimate at the current control instant, one compiled loop (:func:`_observe`)."""
+        ref, tab = self.ref_now, self.reference.table
+        residual = self.cfg.action_mode == "residual"
+        out = np.empty((self.n, self.obs_size), dtype=np.float32)
+        _observe(
+            self.estimator.pose, self.estimator.qd, np.asarray(self.outer.current, dtype=float),
+            ref.x, ref.y, ref.theta, ref.v, ref.w, ref.dv, ref.dw, tab.x, tab.y,
+            self.step_count, self.preview_steps, self.position_scale, self.vel_scale,
+            self.acc_scale, self.vel_scale[0] * self._preview_times, self.last_action,
+            self.base_torque / self.torque_limit if residual else self.base_torque, residual,
+            OBS_LIMIT, out,
+        )  # fmt: skip
+        return out
 
-        def robot_frame(x, y):
-            dx, dy = x - pose[:, 0, None], y - pose[:, 1, None]
-            return c[:, None] * dx + s[:, None] * dy, -s[:, None] * dx + c[:, None] * dy
 
-        ex, ey = robot_frame(ref.x[:, None], ref.y[:, None])
-        eth = wrap_angle(ref.theta - th)
-        ahead = self.reference.at(self.step_count[:, None] + self.preview_steps)
-        px, py = robot_frame(ahead.x, ahead.y)
-        preview_scale = self.vel_scale[0] * np.array(PREVIEW_TIMES)
-        parts = [
-            ex / self.position_scale,
-            ey / self.position_scale,
-            np.sin(eth)[:, None],
-            np.cos(eth)[:, None],
-            qd / self.vel_scale,
-            (qd - cmd) / self.vel_scale,
-            np.stack([ref.v, ref.w], -1) / self.vel_scale,
-            np.stack([ref.dv, ref.dw], -1) / self.acc_scale,
-            np.stack([px / preview_scale, py / preview_scale], -1).reshape(self.n, -1),
-            self.last_action,
+@numba.njit(cache=True)
+def _observe(
+    pose, qd, cmd, rx, ry, rth, rv, rw, rdv, rdw, tab_x, tab_y, step, preview, position_scale,
+    vel_scale, acc_scale, preview_scale, last_action, base, residual, limit, out,
+):  # fmt: skip
+    """The observation of every robot into ``out`` (n, obs_size) float32, in the order of
+    :data:`OBS_NAMES` (plus the scaled base torque in residual mode): the reference and its
+    preview points ``preview`` steps ahead (the table's end past it) in the robot frame, the
+    heading error, velocities and errors, each scaled and clipped to +-``limit``."""
+    last = tab_x.size - 1
+    for row in range(out.shape[0]):
+        x, y, th = pose[row, 0], pose[row, 1], pose[row, 2]
+        c, s = math.cos(th), math.sin(th)
+        dx, dy = rx[row] - x, ry[row] - y
+        eth = _wrap(rth[row] - th)
+        v, w = qd[row, 0], qd[row, 1]
+        values = [
+            (c * dx + s * dy) / position_scale,
+            (-s * dx + c * dy) / position_scale,
+            math.sin(eth),
+            math.cos(eth),
+            v / vel_scale[0],
+            w / vel_scale[1],
+            (v - cmd[row, 0]) / vel_scale[0],
+            (w - cmd[row, 1]) / vel_scale[1],
+            rv[row] / vel_scale[0],
+            rw[row] / vel_scale[1],
+            rdv[row] / acc_scale[0],
+            rdw[row] / acc_scale[1],
         ]
-        if self.cfg.action_mode == "residual":
-            parts.append(self.base_torque / self.torque_limit)
-        obs = np.concatenate(parts, axis=-1)
-        return np.clip(obs, -OBS_LIMIT, OBS_LIMIT).astype(np.float32)
+        for k in range(preview.size):
+            ahead = min(step[row] + preview[k], last)
+            dx, dy = tab_x[ahead] - x, tab_y[ahead] - y
+            values.append((c * dx + s * dy) / preview_scale[k])
+            values.append((-s * dx + c * dy) / preview_scale[k])
+        values.append(last_action[row, 0])
+        values.append(last_action[row, 1])
+        if residual:
+            values.append(base[row, 0])
+            values.append(base[row, 1])
+        for col in range(len(values)):
+            value = values[col]
+            out[row, col] = -limit if value < -limit else (limit if value > limit else value)
 
 
 def _plant_value(plant: RealPlant, key: str) -> float:
