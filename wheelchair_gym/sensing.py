@@ -247,12 +247,13 @@ class Encoders:
         if not dt > 0:
             raise ValueError(f"dt must be > 0 s, got {dt!r}")
         wheel_angle = _shape("wheel_angle", wheel_angle, (self.n, 2))
-        counts = np.floor(wheel_angle * self.counts_per_rad + self.phase).astype(np.int64)
-        previous = np.where(self._primed[:, None], self.counts, counts)
-        self._primed[:] = True
-        self.counts = counts
-        self.delta = (counts - previous) * self.rad_per_count
-        speed = self.delta / dt
+        self.counts, self.delta = self.counts.copy(), np.empty((self.n, 2))
+        speed = np.empty((self.n, 2))
+        _read_counters(
+            wheel_angle, self.counts_per_rad, self.phase, self._primed, self.counts,
+            self.rad_per_count, dt, self.delta, speed,
+        )  # fmt: skip
+        counts = self.counts
         if self.noise > 0:
             if rng is None:
                 raise ValueError("rng is required when noise > 0")
@@ -376,30 +377,58 @@ class Odometry:
         plant's wheels ``plant_angles (n, 2)`` rolled with the nominal geometry (a linear map,
         so it holds for angles and increments alike; identity with zero calibration error)."""
         plant_angles = _shape("plant_angles", plant_angles, (self.n, 2))
-        e_r, e_l, e_t = self.calibration.T
-        h = e_t / 2
-        right, left = plant_angles[:, 0], plant_angles[:, 1]
-        return np.stack(
-            [((1 + h) * right - h * left) / (1 + e_r), ((1 + h) * left - h * right) / (1 + e_l)],
-            -1,
-        )
+        out = np.empty((self.n, 2))
+        _real_wheel_angles(plant_angles, self.calibration, out)
+        return out
 
     def step(self, delta_angles: np.ndarray, dtheta: np.ndarray | None = None) -> np.ndarray:
         """Integrate the encoder increments ``delta_angles (n, 2)`` rad (``Encoders.delta``)
         with the nominal geometry; the dead-reckoned pose (n, 3). With ``dtheta (n,)`` rad (a
         gyro's integrated yaw rate) the heading follows it instead of the wheels' difference
         ("gyrodometry"; the distance still comes from the wheels)."""
-        d = _shape("delta_angles", delta_angles, (self.n, 2)) * self.radius
-        ds = (d[:, 0] + d[:, 1]) / 2
-        if dtheta is None:
-            dth = (d[:, 0] - d[:, 1]) / (2 * self.half_track)
-        else:
-            dth = _shape("dtheta", dtheta, (self.n,))
-        mid = self.pose[:, 2] + dth / 2
-        self.pose[:, 0] += ds * np.cos(mid)
-        self.pose[:, 1] += ds * np.sin(mid)
-        self.pose[:, 2] += dth
+        delta = _shape("delta_angles", delta_angles, (self.n, 2))
+        gyro = dtheta is not None
+        dth = _shape("dtheta", dtheta, (self.n,)) if gyro else np.empty(0)
+        _dead_reckon(delta, self.radius, self.half_track, gyro, dth, self.pose)
         return self.pose.copy()
+
+
+@numba.njit(cache=True)
+def _read_counters(angle, counts_per_rad, phase, primed, counts, rad_per_count, dt, delta, speed):
+    """:meth:`Encoders.step` for every row: the counts (into ``counts``, which holds the last
+    read), their increments in rad and the count-difference speed."""
+    for row in range(angle.shape[0]):
+        for j in range(2):
+            now = np.int64(math.floor(angle[row, j] * counts_per_rad + phase[row, j]))
+            previous = counts[row, j] if primed[row] else now
+            counts[row, j] = now
+            delta[row, j] = (now - previous) * rad_per_count
+            speed[row, j] = delta[row, j] / dt
+        primed[row] = True
+
+
+@numba.njit(cache=True)
+def _real_wheel_angles(plant, calibration, out):
+    """:meth:`Odometry.true_wheel_angles` for every row."""
+    for row in range(plant.shape[0]):
+        e_r, e_l, h = calibration[row, 0], calibration[row, 1], calibration[row, 2] / 2
+        right, left = plant[row, 0], plant[row, 1]
+        out[row, 0] = ((1 + h) * right - h * left) / (1 + e_r)
+        out[row, 1] = ((1 + h) * left - h * right) / (1 + e_l)
+
+
+@numba.njit(cache=True)
+def _dead_reckon(delta, radius, half_track, gyro, dtheta, pose):
+    """:meth:`Odometry.step` for every row: the midpoint integration of the increments
+    ``delta`` (rad; the heading's from ``dtheta`` with a gyro), ``pose`` in place."""
+    for row in range(delta.shape[0]):
+        d0, d1 = delta[row, 0] * radius, delta[row, 1] * radius
+        ds = (d0 + d1) / 2
+        dth = dtheta[row] if gyro else (d0 - d1) / (2 * half_track)
+        mid = pose[row, 2] + dth / 2
+        pose[row, 0] += ds * math.cos(mid)
+        pose[row, 1] += ds * math.sin(mid)
+        pose[row, 2] += dth
 
 
 # -------------------------------------------------------------------------------- position fix
