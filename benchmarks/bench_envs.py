@@ -2,13 +2,14 @@
 
 1. Every registered id (default plant: ``plant="real"``, every real-plant stage on) on the
    PyBullet backend and on the analytic backend, one env, ``env.unwrapped.step(zero action)``
-   after ``reset(seed=0)``. The reference, timed in the same run in alternating loops (bare,
-   env; env, bare; ...: a drift of the shared machine's speed hits both alike), is
-   ``stepSimulation()`` x substeps on the world of a second env of the same id reset with the
-   same seed (:func:`bare_reference`). Reported: the median of each, the median of the pairs'
-   ratio env / bare with its interquartile range, and the real-time factor (simulated s per
-   wall s, from the median). Aims: PyBullet env / bare at most 1.5 and RTF at least 20; the
-   analytic env's RTF at least 200 (and below 1 x bare PyBullet: faster than the engine).
+   after ``reset(seed=0)`` and 200 warm-up steps. The reference, timed in the same run in
+   alternating loops (bare, env; env, bare; ...: a drift of the shared machine's speed hits
+   both alike), is ``stepSimulation()`` x substeps on the world of a second env of the same id
+   reset with the same seed and run as far (:func:`bare_reference`). Reported: the median of
+   each, the median of the pairs' ratio env / bare with its interquartile range, and the
+   real-time factor (simulated s per wall s, from the median). Aims: PyBullet env / bare at
+   most 1.5 and RTF at least 20; the analytic env's RTF at least 200 (and below 1 x bare
+   PyBullet: faster than the engine).
 2. The analytic vector env ``gym.make_vec(id, num_envs=N, vectorization_mode=
    "vector_entry_point")`` of ``wheelchair_gym/WheelchairTrack-v0`` for N = 1024 and 4096, with
    the default physics_rate (10 RK4 substeps) and with ``physics_rate=100`` (1 substep), in
@@ -48,6 +49,8 @@ VECTOR_SIZES = (1024, 4096)
 PHYSICS_RATES = (1000.0, 100.0)  # 10 RK4 substeps per control step (default), and 1
 AIM_RATIO, AIM_RTF_PYBULLET, AIM_RTF_ANALYTIC = 1.5, 20.0, 200.0
 AIM_N, AIM_STEPS_PER_S = 4096, 2e6
+REFERENCE_WARMUP = 200
+"""Env steps the reference env runs before its bare stepping is timed (as the timed env has)."""
 
 
 def row_times(prefix: str, t: dict[str, float]) -> dict[str, float]:
@@ -56,11 +59,15 @@ def row_times(prefix: str, t: dict[str, float]) -> dict[str, float]:
 
 def bare_reference(env_id: str):
     """``stepSimulation()`` x substeps on the world of a second env of ``env_id`` reset with the
-    same seed: the same URDF (anti-tip rollers included), contact parameters, payload, floor and
-    pose as the timed env, with none of its Python. PyBullet clears joint torques after a step,
-    so the robot coasts: a cost reference, not the same motion."""
+    same seed and run for :data:`REFERENCE_WARMUP` zero-action steps: the same URDF (anti-tip
+    rollers included), contact parameters, swivel motors, payload, floor and motion (driving, or
+    at rest under a zero torque action) as the timed env, with none of its Python. PyBullet
+    clears joint torques after a step, so from there the robot coasts: a cost reference, not the
+    same motion."""
     env = gym.make(env_id, backend="pybullet", **ENV_KWARGS)
-    env.reset(seed=0)
+    step, _ = env_stepper(env)
+    for _ in range(REFERENCE_WARMUP):
+        step()
     step_sim, k = env.unwrapped.backend.world.client.stepSimulation, env.unwrapped.config.substeps
 
     def bare() -> None:
@@ -91,6 +98,8 @@ def bench_single(env_id: str, backend: str) -> dict:
     """One env on ``backend`` against bare PyBullet of the same robot, alternating loops."""
     env = gym.make(env_id, backend=backend, **ENV_KWARGS)
     step, ends = env_stepper(env)
+    for _ in range(REFERENCE_WARMUP):
+        step()
     ref_env, bare = bare_reference(env_id)
     t = paired_time_per_call(bare, step)
     cfg = env.unwrapped.config

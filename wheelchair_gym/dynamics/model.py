@@ -312,6 +312,9 @@ class AnalyticPlant:
 _SATURATED = 20.0
 """Beyond this argument float64 ``tanh`` is +-1 exactly (from 19.06 on, where ``1 - tanh`` falls
 below half an ulp of 1)."""
+_LINEAR = 1e-9
+"""Below this argument float64 ``tanh(x)`` is ``x`` exactly (``x^3 / 3`` is below half an ulp of
+``x`` under 2^-26)."""
 
 
 @numba.njit(cache=True)
@@ -319,7 +322,7 @@ def _tanh(x, out):
     """numpy's ``tanh`` of ``x`` into ``out``: numpy's SIMD ``tanh`` rounds differently from
     libm's, and the ideal plant's records are pinned bit for bit to numpy's (docs/equations.md
     §4). Once per RK4 stage for all robots, unless every wheel's argument is beyond
-    :data:`_SATURATED`."""
+    :data:`_SATURATED` or below :data:`_LINEAR`."""
     with numba.objmode():
         np.tanh(x, out=out)
 
@@ -341,17 +344,16 @@ def _rates(
             scale = 0.05 * radius[row]
             spare[row, 0] = (v + w * L) / scale
             spare[row, 1] = (v - w * L) / scale
-            rolling_r, rolling_l = (
-                abs(spare[row, 0]) >= _SATURATED,
-                abs(spare[row, 1]) >= _SATURATED,
-            )
-            unsaturated |= not (rolling_r and rolling_l)  # NaN too
+            for c in range(2):
+                x = abs(spare[row, c])
+                unsaturated |= not (x >= _SATURATED or x < _LINEAR)  # NaN too
         if unsaturated:
             _tanh(spare, spare)
-        else:  # every wheel rolling: tanh is +-1 exactly, in numpy's as in any libm
+        else:  # every wheel rolling or at rest: tanh is +-1 or x exactly (numpy's as libm's)
             for row in range(n):
-                spare[row, 0] = math.copysign(1.0, spare[row, 0])
-                spare[row, 1] = math.copysign(1.0, spare[row, 1])
+                for c in range(2):
+                    x = spare[row, c]
+                    spare[row, c] = math.copysign(1.0, x) if abs(x) >= _SATURATED else x
     for row in range(n):
         v, w = s[row, 3], s[row, 4]
         f0 = force[row, 0] + first_moment[row] * w * w
