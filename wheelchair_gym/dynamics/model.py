@@ -199,7 +199,8 @@ class BoundedDisturbance(Protocol):
 
 @dataclass(frozen=True)
 class SinusoidalDisturbance:
-    """``d(t) = [F sin(2 pi f t), T sin(2 pi f t + phase)]``: a bounded, smooth push and twist.
+    """``d(t) = [F sin(2 pi f t), T sin(2 pi f t + phase)]``: a bounded, smooth push and twist
+    (evaluated inside the plant's compiled RK4, :func:`_rates`).
 
     :param force: F, N. :param moment: T, N m. :param frequency: f, Hz. :param phase: rad.
     """
@@ -208,15 +209,6 @@ class SinusoidalDisturbance:
     moment: float = 0.0
     frequency: float = 0.5
     phase: float = 0.0
-
-    def __call__(self, t: float) -> np.ndarray:
-        arg = 2 * np.pi * self.frequency * t
-        return np.array([self.force * np.sin(arg), self.moment * np.sin(arg + self.phase)])
-
-    def batched(self, t: np.ndarray) -> np.ndarray:
-        """``d`` at each robot's time ``t`` (n,), shape (n, 2)."""
-        arg = 2 * np.pi * self.frequency * t
-        return np.stack([self.force * np.sin(arg), self.moment * np.sin(arg + self.phase)], -1)
 
     def amplitude(self) -> np.ndarray:
         """max |d| per channel."""

@@ -99,7 +99,7 @@ class AnalyticBackend:
         anti_tip: AntiTip | None = None,
     ) -> None:
         self.robot, self.n = robot, n
-        self.disturbance, self.drive = disturbance, drive
+        self.drive = drive
         self.casters = CasterDrag(robot, n) if casters else None
         self.wheel_angles = np.zeros((n, 2))
         self.wheel_torque = np.zeros((n, 2))
