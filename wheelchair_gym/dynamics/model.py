@@ -18,16 +18,15 @@ State of one robot: ``[x, y, theta, v, w]``, (x, y) the axle midpoint. Arrays ar
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
+import numba
 import numpy as np
 
 from wheelchair_gym.dynamics.params import GRAVITY, RigidBody
-
-Disturbance = Callable[[float], np.ndarray]
-"""Generalised disturbance force ``d(t) = [force N, moment N m]``, shape (2,) or (N, 2)."""
 
 STATE_SIZE = 5
 ROLLING_RESISTANCE = 0.015
@@ -92,9 +91,8 @@ class DDMRModel:
         )
 
     def coriolis(self, qd: np.ndarray) -> np.ndarray:
-        """V(q') = [m d w^2, -m d w v], shape (N, 2)."""
-        v, w = qd[..., 0], qd[..., 1]
-        return np.stack([self.first_moment * w * w, -self.first_moment * w * v], -1)
+        """V(q') = [m d w^2, -m d w v], shape (N, 2) (:func:`_coriolis`)."""
+        return self._rows(_coriolis, qd, self.first_moment)
 
     def input_matrix(self) -> np.ndarray:
         """C = (1/R) [[1, 1], [L, -L]], shape (N, 2, 2)."""
@@ -103,17 +101,13 @@ class DDMRModel:
         return np.stack([np.stack([one, one], -1), np.stack([L, -L], -1)], -2) / R[:, None, None]
 
     def generalised_force(self, torque: np.ndarray) -> np.ndarray:
-        """C tau, shape (N, 2)."""
-        R, L = self.wheel_radius, self.half_track
-        return np.stack(
-            [(torque[:, 0] + torque[:, 1]) / R, L * (torque[:, 0] - torque[:, 1]) / R], -1
-        )
+        """C tau, shape (N, 2) (:func:`_generalised_force`)."""
+        return self._rows(_generalised_force, torque, self.wheel_radius, self.half_track)
 
     def wheel_torque(self, force: np.ndarray) -> np.ndarray:
-        """C^-1 [F, T]: the wheel torques that produce generalised force ``force``, shape (N, 2)."""
-        R, L = self.wheel_radius, self.half_track
-        f, t = force[:, 0], force[:, 1]
-        return np.stack([R * (f + t / L) / 2, R * (f - t / L) / 2], -1)
+        """C^-1 [F, T]: the wheel torques that produce generalised force ``force``, shape (N, 2)
+        (:func:`_wheel_torque`)."""
+        return self._rows(_wheel_torque, force, self.wheel_radius, self.half_track)
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """M^-1 rhs for a (N, 2) right-hand side (closed-form 2x2 inverse)."""
@@ -124,15 +118,74 @@ class DDMRModel:
         )
 
     def multiply(self, qdd: np.ndarray) -> np.ndarray:
-        """M qdd for a (N, 2) array."""
-        a0, a1 = qdd[:, 0], qdd[:, 1]
-        return np.stack([self.m11 * a0 + self.m12 * a1, self.m12 * a0 + self.m22 * a1], -1)
+        """M qdd for a (N, 2) array (:func:`_multiply`)."""
+        return self._rows(_multiply, qdd, self.m11, self.m12, self.m22)
 
     def wheel_speeds(self, qd: np.ndarray) -> np.ndarray:
-        """Inverse kinematics (2.15) divided by R: wheel angular rates [phi_r', phi_l'], (N, 2)."""
-        v, w = qd[:, 0], qd[:, 1]
-        L = self.half_track
-        return np.stack([(v + w * L), (v - w * L)], -1) / self.wheel_radius[:, None]
+        """Inverse kinematics (2.15) divided by R: wheel angular rates [phi_r', phi_l'], (N, 2)
+        (:func:`_wheel_speeds`)."""
+        return self._rows(_wheel_speeds, qd, self.wheel_radius, self.half_track)
+
+    def _rows(self, kernel, x: np.ndarray, *coefficients: np.ndarray) -> np.ndarray:
+        """``kernel(x, *coefficients, out)`` over the rows of ``x`` (k, 2) and of the model,
+        one of them broadcast over the other's (a one-row model and k robots, or the reverse):
+        compiled loops, since numpy's per-call cost dominates these 2-column formulas."""
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        out = np.empty(np.broadcast_shapes(x.shape, (self.n, 2)))
+        kernel(x, *coefficients, out)
+        return out
+
+
+@numba.njit(cache=True)
+def _coriolis(qd, first_moment, out):
+    """``out = V(q') = [m d w^2, -m d w v]`` (thesis 2.16) for every row."""
+    for row in range(out.shape[0]):
+        i, m = min(row, qd.shape[0] - 1), min(row, first_moment.shape[0] - 1)
+        v, w = qd[i, 0], qd[i, 1]
+        out[row, 0] = first_moment[m] * w * w
+        out[row, 1] = -first_moment[m] * w * v
+
+
+@numba.njit(cache=True)
+def _wheel_torque(force, radius, half_track, out):
+    """``out = C^-1 [F, T] = [R (F + T/L) / 2, R (F - T/L) / 2]`` for every row."""
+    for row in range(out.shape[0]):
+        i, m = min(row, force.shape[0] - 1), min(row, radius.shape[0] - 1)
+        f, t, R, L = force[i, 0], force[i, 1], radius[m], half_track[m]
+        out[row, 0] = R * (f + t / L) / 2
+        out[row, 1] = R * (f - t / L) / 2
+
+
+@numba.njit(cache=True)
+def _multiply(qdd, m11, m12, m22, out):
+    """``out = M q''`` for every row."""
+    for row in range(out.shape[0]):
+        i, m = min(row, qdd.shape[0] - 1), min(row, m11.shape[0] - 1)
+        a0, a1 = qdd[i, 0], qdd[i, 1]
+        out[row, 0] = m11[m] * a0 + m12[m] * a1
+        out[row, 1] = m12[m] * a0 + m22[m] * a1
+
+
+@numba.njit(cache=True)
+def _generalised_force(torque, radius, half_track, out):
+    """``out = C tau = [(tau_r + tau_l) / R, L (tau_r - tau_l) / R]`` (thesis 2.16) for every
+    row; a one-row ``torque`` or model broadcasts over the other's rows."""
+    for row in range(out.shape[0]):
+        i, m = min(row, torque.shape[0] - 1), min(row, radius.shape[0] - 1)
+        right, left = torque[i, 0], torque[i, 1]
+        out[row, 0] = (right + left) / radius[m]
+        out[row, 1] = half_track[m] * (right - left) / radius[m]
+
+
+@numba.njit(cache=True)
+def _wheel_speeds(qd, radius, half_track, out):
+    """``out = [(v + w L) / R, (v - w L) / R]`` (thesis 2.15) for every row; a one-row ``qd``
+    or model broadcasts over the other's rows."""
+    for row in range(out.shape[0]):
+        i, m = min(row, qd.shape[0] - 1), min(row, radius.shape[0] - 1)
+        v, w, L = qd[i, 0], qd[i, 1], half_track[m]
+        out[row, 0] = (v + w * L) / radius[m]
+        out[row, 1] = (v - w * L) / radius[m]
 
 
 class BoundedDisturbance(Protocol):
@@ -146,7 +199,8 @@ class BoundedDisturbance(Protocol):
 
 @dataclass(frozen=True)
 class SinusoidalDisturbance:
-    """``d(t) = [F sin(2 pi f t), T sin(2 pi f t + phase)]``: a bounded, smooth push and twist.
+    """``d(t) = [F sin(2 pi f t), T sin(2 pi f t + phase)]``: a bounded, smooth push and twist
+    (evaluated inside the plant's compiled RK4, :func:`_rates`).
 
     :param force: F, N. :param moment: T, N m. :param frequency: f, Hz. :param phase: rad.
     """
@@ -155,15 +209,6 @@ class SinusoidalDisturbance:
     moment: float = 0.0
     frequency: float = 0.5
     phase: float = 0.0
-
-    def __call__(self, t: float) -> np.ndarray:
-        arg = 2 * np.pi * self.frequency * t
-        return np.array([self.force * np.sin(arg), self.moment * np.sin(arg + self.phase)])
-
-    def batched(self, t: np.ndarray) -> np.ndarray:
-        """``d`` at each robot's time ``t`` (n,), shape (n, 2)."""
-        arg = 2 * np.pi * self.frequency * t
-        return np.stack([self.force * np.sin(arg), self.moment * np.sin(arg + self.phase)], -1)
 
     def amplitude(self) -> np.ndarray:
         """max |d| per channel."""
@@ -176,17 +221,19 @@ class SinusoidalDisturbance:
 
 @dataclass
 class AnalyticPlant:
-    """Fixed-step RK4 integration of N robots, torques held over each step (zero-order hold).
+    """Fixed-step RK4 integration of N robots, torques held over each step (zero-order hold),
+    as one compiled loop (:func:`_rk4`; docs/equations.md §4).
 
     :param model: the true model of each robot.
-    :param disturbance: d(t) added to the generalised force, or None.
+    :param disturbance: the sinusoidal ``d(t)`` added to the generalised force, or None; each
+        robot reads it at its own episode time (``times`` of :meth:`step`, 0 by default).
     :param rolling_resistance: Crr; each wheel gets ``-Crr (m g / 2) R tanh(phi'/0.05)``, a
         smoothed Coulomb rolling-resistance torque (docs/equations.md §10; Crr ~ 0.01-0.02,
         docs/robots.md §7).
     """
 
     model: DDMRModel
-    disturbance: Disturbance | None = None
+    disturbance: SinusoidalDisturbance | None = None
     rolling_resistance: float = ROLLING_RESISTANCE
 
     def __post_init__(self) -> None:
@@ -194,53 +241,170 @@ class AnalyticPlant:
             raise ValueError(
                 f"rolling_resistance must be a finite Crr >= 0, got {self.rolling_resistance}"
             )
+        d = self.disturbance
+        self._sine = (
+            np.empty(0)
+            if d is None
+            else np.array([d.force, d.moment, 2 * np.pi * d.frequency, d.phase], dtype=float)
+        )
+        self._zero_times = np.zeros(self.model.n)
+        # scratch space of the rolling resistance's tanh, allocated here (a numpy array that
+        # numba's objmode boxes without copying, unlike one allocated inside the kernel)
+        self._spare = np.empty((self.model.n, 2))
 
-    def _accelerations(self, v: np.ndarray, w: np.ndarray, force: np.ndarray, t: float):
+    def kernel_args(self, times: np.ndarray | None = None) -> tuple:
+        """What :func:`_rates` takes after the force and the held force, for robots at episode
+        times ``times`` (a compiled caller that steps the plant itself, e.g. the analytic
+        backend's real plant)."""
         mdl = self.model
-        f0 = force[:, 0] + mdl.first_moment * w * w
-        f1 = force[:, 1] - mdl.first_moment * w * v
-        if self.disturbance is not None:
-            d = np.broadcast_to(self.disturbance(t), (mdl.n, 2))
-            f0 = f0 + d[:, 0]
-            f1 = f1 + d[:, 1]
-        if self.rolling_resistance > 0:
-            L, R = mdl.half_track, mdl.wheel_radius
-            per_wheel = self.rolling_resistance * mdl.normal_load / 2  # force at each contact
-            fr = per_wheel * np.tanh((v + w * L) / (0.05 * R))
-            fl = per_wheel * np.tanh((v - w * L) / (0.05 * R))
-            f0 = f0 - (fr + fl)
-            f1 = f1 - L * (fr - fl)
-        det = mdl.m11 * mdl.m22 - mdl.m12 * mdl.m12
-        dv = (mdl.m22 * f0 - mdl.m12 * f1) / det
-        dw = (mdl.m11 * f1 - mdl.m12 * f0) / det
-        return dv, dw
+        per_wheel = self.rolling_resistance * mdl.normal_load / 2  # force at each contact
+        return (
+            self._spare, self._zero_times if times is None else times, self._sine,
+            mdl.m11, mdl.m12, mdl.m22, mdl.first_moment, mdl.wheel_radius, mdl.half_track,
+            per_wheel, self.rolling_resistance > 0,
+        )  # fmt: skip
 
-    def derivative(self, state: np.ndarray, force: np.ndarray, t: float) -> np.ndarray:
-        """d/dt [x, y, theta, v, w] for generalised input force ``force = C tau``."""
-        theta, v, w = state[:, 2], state[:, 3], state[:, 4]
-        dv, dw = self._accelerations(v, w, force, t)
-        out = np.empty_like(state)
-        out[:, 0] = v * np.cos(theta)
-        out[:, 1] = v * np.sin(theta)
-        out[:, 2] = w
-        out[:, 3] = dv
-        out[:, 4] = dw
+    def _args(self, force, held, times):
+        return (force, np.zeros((0, 2)) if held is None else held, *self.kernel_args(times))
+
+    def step(
+        self,
+        state: np.ndarray,
+        torque: np.ndarray,
+        t: float,
+        dt: float,
+        substeps: int = 1,
+        held: np.ndarray | None = None,
+        times: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """``substeps`` RK4 steps of length ``dt`` from time ``t``; returns the new (N, 5)
+        state. ``held`` (N, 2), a generalised force held over the steps (pushes, the casters),
+        adds to the disturbance, which robot ``i`` reads at ``times[i] + t``."""
+        force = self.model.generalised_force(torque)
+        out = np.array(state, dtype=float)
+        _rk4(out, float(t), float(dt), int(substeps), *self._args(force, held, times))
         return out
 
-    def step(self, state: np.ndarray, torque: np.ndarray, t: float, dt: float) -> np.ndarray:
-        """One RK4 step of length ``dt`` from time ``t``; returns the new (N, 5) state."""
+    def acceleration(
+        self,
+        state: np.ndarray,
+        torque: np.ndarray,
+        t: float,
+        held: np.ndarray | None = None,
+        times: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """q'' = M^-1 (V + C tau + d) at ``state``, shape (N, 2) (``held``, ``times`` as in
+        :meth:`step`)."""
         force = self.model.generalised_force(torque)
-        k1 = self.derivative(state, force, t)
-        k2 = self.derivative(state + (0.5 * dt) * k1, force, t + 0.5 * dt)
-        k3 = self.derivative(state + (0.5 * dt) * k2, force, t + 0.5 * dt)
-        k4 = self.derivative(state + dt * k3, force, t + dt)
-        return state + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        k = np.empty((state.shape[0], STATE_SIZE))
+        _rates(np.asarray(state, dtype=float), k, float(t), *self._args(force, held, times))
+        return k[:, 3:].copy()
 
-    def acceleration(self, state: np.ndarray, torque: np.ndarray, t: float) -> np.ndarray:
-        """q'' = M^-1 (V + C tau + d) at ``state``, shape (N, 2)."""
-        force = self.model.generalised_force(torque)
-        dv, dw = self._accelerations(state[:, 3], state[:, 4], force, t)
-        return np.stack([dv, dw], -1)
+
+_SATURATED = 20.0
+"""Beyond this argument float64 ``tanh`` is +-1 exactly (from 19.06 on, where ``1 - tanh`` falls
+below half an ulp of 1)."""
+_LINEAR = 1e-9
+"""Below this argument float64 ``tanh(x)`` is ``x`` exactly (``x^3 / 3`` is below half an ulp of
+``x`` under 2^-26)."""
+
+
+@numba.njit(cache=True)
+def _tanh(x, out):
+    """numpy's ``tanh`` of ``x`` into ``out``: numpy's SIMD ``tanh`` rounds differently from
+    libm's, and the ideal plant's records are pinned bit for bit to numpy's (docs/equations.md
+    §4). Once per RK4 stage for all robots, unless every wheel's argument is beyond
+    :data:`_SATURATED` or below :data:`_LINEAR`."""
+    with numba.objmode():
+        np.tanh(x, out=out)
+
+
+@numba.njit(cache=True)
+def _rates(
+    s, k, tau, force, held, spare, times, sine, m11, m12, m22, first_moment, radius,
+    half_track, per_wheel, rolling,
+):  # fmt: skip
+    """``k = d/dt [x, y, theta, v, w]`` at the states ``s`` (N, 5) and stage time ``tau``:
+    thesis (2.16) with the generalised ``force``, the ``held`` force and the sinusoid ``sine``
+    (``[F, T, 2 pi f, phase]``, empty for none) at ``times + tau``, and the rolling resistance
+    (docs/equations.md §4, §10). ``spare`` (N, 2) is scratch space."""
+    n = s.shape[0]
+    if rolling:
+        unsaturated = False
+        for row in range(n):
+            v, w, L = s[row, 3], s[row, 4], half_track[row]
+            scale = 0.05 * radius[row]
+            spare[row, 0] = (v + w * L) / scale
+            spare[row, 1] = (v - w * L) / scale
+            for c in range(2):
+                x = abs(spare[row, c])
+                unsaturated |= not (x >= _SATURATED or x < _LINEAR)  # NaN too
+        if unsaturated:
+            _tanh(spare, spare)
+        else:  # every wheel rolling or at rest: tanh is +-1 or x exactly (numpy's as libm's)
+            for row in range(n):
+                for c in range(2):
+                    x = spare[row, c]
+                    spare[row, c] = math.copysign(1.0, x) if abs(x) >= _SATURATED else x
+    for row in range(n):
+        v, w = s[row, 3], s[row, 4]
+        f0 = force[row, 0] + first_moment[row] * w * w
+        f1 = force[row, 1] - first_moment[row] * w * v
+        if held.shape[0] or sine.size:
+            d0 = held[row, 0] if held.shape[0] else 0.0
+            d1 = held[row, 1] if held.shape[0] else 0.0
+            if sine.size:
+                arg = sine[2] * (times[row] + tau)
+                sin0 = sine[0] * math.sin(arg)
+                sin1 = sine[1] * math.sin(arg + sine[3])
+                d0, d1 = (d0 + sin0, d1 + sin1) if held.shape[0] else (sin0, sin1)
+            f0 = f0 + d0
+            f1 = f1 + d1
+        if rolling:
+            fr = per_wheel[row] * spare[row, 0]
+            fl = per_wheel[row] * spare[row, 1]
+            f0 = f0 - (fr + fl)
+            f1 = f1 - half_track[row] * (fr - fl)
+        det = m11[row] * m22[row] - m12[row] * m12[row]
+        k[row, 0] = v * math.cos(s[row, 2])
+        k[row, 1] = v * math.sin(s[row, 2])
+        k[row, 2] = w
+        k[row, 3] = (m22[row] * f0 - m12[row] * f1) / det
+        k[row, 4] = (m11[row] * f1 - m12[row] * f0) / det
+
+
+@numba.njit(cache=True)
+def _rk4(state, t, dt, substeps, *args):
+    """``substeps`` classical RK4 steps of every robot's state (N, 5) in place, from time ``t``
+    (the stages in the order and association of the textbook formula, so that it rounds as the
+    array expression ``x + dt/6 (k1 + 2 (k2 + k3) + k4)`` does)."""
+    n = state.shape[0]
+    k1 = np.empty((n, STATE_SIZE))
+    k2 = np.empty((n, STATE_SIZE))
+    k3 = np.empty((n, STATE_SIZE))
+    k4 = np.empty((n, STATE_SIZE))
+    s = np.empty((n, STATE_SIZE))
+    half, sixth = 0.5 * dt, dt / 6.0
+    for j in range(substeps):
+        tj = t + j * dt if j else t
+        _rates(state, k1, tj, *args)
+        for row in range(n):
+            for c in range(STATE_SIZE):
+                s[row, c] = state[row, c] + half * k1[row, c]
+        _rates(s, k2, tj + 0.5 * dt, *args)
+        for row in range(n):
+            for c in range(STATE_SIZE):
+                s[row, c] = state[row, c] + half * k2[row, c]
+        _rates(s, k3, tj + 0.5 * dt, *args)
+        for row in range(n):
+            for c in range(STATE_SIZE):
+                s[row, c] = state[row, c] + dt * k3[row, c]
+        _rates(s, k4, tj + dt, *args)
+        for row in range(n):
+            for c in range(STATE_SIZE):
+                state[row, c] = state[row, c] + sixth * (
+                    k1[row, c] + 2.0 * (k2[row, c] + k3[row, c]) + k4[row, c]
+                )
 
 
 def initial_state(n: int, pose: tuple[float, float, float]) -> np.ndarray:

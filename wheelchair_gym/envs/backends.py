@@ -12,14 +12,18 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Protocol
 
+import numba
 import numpy as np
 
-from wheelchair_gym.dynamics.casters import CasterDrag
-from wheelchair_gym.dynamics.drive import MotorDrive
+from wheelchair_gym.dynamics.casters import CasterDrag, _caster_step
+from wheelchair_gym.dynamics.drive import MotorDrive, _drive_step
 from wheelchair_gym.dynamics.model import (
     AnalyticPlant,
     DDMRModel,
     SinusoidalDisturbance,
+    _generalised_force,
+    _rk4,
+    _wheel_speeds,
     initial_state,
 )
 from wheelchair_gym.dynamics.params import GRAVITY, AntiTip, Payload, RigidBody, RobotParams
@@ -95,7 +99,7 @@ class AnalyticBackend:
         anti_tip: AntiTip | None = None,
     ) -> None:
         self.robot, self.n = robot, n
-        self.disturbance, self.drive = disturbance, drive
+        self.drive = drive
         self.casters = CasterDrag(robot, n) if casters else None
         self.wheel_angles = np.zeros((n, 2))
         self.wheel_torque = np.zeros((n, 2))
@@ -106,11 +110,10 @@ class AnalyticBackend:
         self.cog = np.zeros((n, 3))
         self._margin = FloorPolygonMargin(support_points(robot, anti_tip))
         self._sync_cog(np.arange(n))
-        self.plant = AnalyticPlant(self.model, self._push_force, rolling_resistance)
+        self.plant = AnalyticPlant(self.model, disturbance, rolling_resistance)
         self.state = initial_state(n, (0.0, 0.0, 0.0))
         self._push = np.zeros((n, 2))
         self._held = self._push  # the push (and the casters' force) held over a substep
-        self._t = np.zeros(n)
         self._qdd = np.zeros((n, 2))
 
     def _sync_cog(self, rows: np.ndarray) -> None:
@@ -118,14 +121,6 @@ class AnalyticBackend:
             b = self.bodies[i]
             self.cog[i] = (b.cog_x, b.cog_y, b.cog_z)
         self._margin.prepare(self.cog)
-
-    def _push_force(self, tau: float) -> np.ndarray:
-        """The generalised disturbance ``tau`` s into the control step (pushes, the casters'
-        resistance held over the substep, the sinusoidal disturbance)."""
-        force = self._held
-        if self.disturbance is None:
-            return force
-        return force + self.disturbance.batched(self._t + tau)
 
     def reset_rows(self, rows, payloads, friction, pose, plants=None) -> None:
         rows = np.asarray(rows)
@@ -154,32 +149,35 @@ class AnalyticBackend:
             )
 
     def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
-        self._t = t
         th = self.state[:, 2]
         c, s = np.cos(th), np.sin(th)
         fx = c * push[:, 0] + s * push[:, 1]
         fy = -s * push[:, 0] + c * push[:, 1]
         self._push = np.stack([fx, self.cog[:, 0] * fy - self.cog[:, 1] * fx], -1)
         self._held = self._push
+        plant, h, t_end = self.plant, self.h, self.substeps * self.h
         if self.drive is None:
-            for j in range(self.substeps):
-                self.state = self.plant.step(self.state, torque, j * self.h, self.h)
-            self._qdd = self.plant.acceleration(self.state, torque, self.substeps * self.h)
+            self.state = plant.step(self.state, torque, 0.0, h, self.substeps, self._held, t)
+            self._qdd = plant.acceleration(self.state, torque, t_end, self._held, t)
             return
-        delivered = np.zeros_like(torque)
-        speeds = self.model.wheel_speeds(self.state[:, 3:5])
-        for j in range(self.substeps):
-            wheel = self.drive.step(torque, speeds, self.h)
-            if self.casters is not None:
-                caster = self.casters.step(self.state[:, 3], self.state[:, 4], self.h)
-                self._held = self._push + caster  # held over the substep
-            self.state = self.plant.step(self.state, wheel, j * self.h, self.h)
-            after = self.model.wheel_speeds(self.state[:, 3:5])
-            self.wheel_angles += 0.5 * self.h * (speeds + after)  # trapezoid
-            speeds = after
-            delivered += wheel
+        wheel = np.empty_like(self.wheel_torque)
+        delivered = np.empty_like(self.wheel_torque)
+        if self.casters is not None:
+            self._held = np.empty_like(self._push)
+            casters = self.casters.kernel_args()
+        else:
+            casters = _NO_CASTERS
+        mdl = self.model
+        ok = _drive_substeps(
+            self.state, np.ascontiguousarray(torque, dtype=float), self._push, h, self.substeps,
+            self.wheel_angles, delivered, self._held, wheel, self.drive.kernel_args(h),
+            self.casters is not None, casters, plant.kernel_args(t), mdl.wheel_radius,
+            mdl.half_track,
+        )  # fmt: skip
+        if not ok:
+            raise ValueError(f"the motor drive got a non-finite torque command {torque!r}")
         self.wheel_torque = delivered / self.substeps
-        self._qdd = self.plant.acceleration(self.state, wheel, self.substeps * self.h)
+        self._qdd = plant.acceleration(self.state, wheel, t_end, self._held, t)
 
     def true_state(self) -> PlantState:
         qd = self.state[:, 3:5].copy()
@@ -216,3 +214,44 @@ class AnalyticBackend:
 
     def close(self) -> None:
         """Nothing to release."""
+
+
+_NO_CASTERS = (np.zeros((0, 0)), np.zeros(0), 0.0, 1.0, np.zeros(0), np.zeros(0))
+"""Placeholder arguments of :func:`_caster_step` for a backend without casters."""
+
+
+@numba.njit(cache=True)
+def _drive_substeps(
+    state, torque, push, h, substeps, wheel_angles, delivered, held, wheel, drive, casters_on,
+    casters, plant, radius, half_track,
+):  # fmt: skip
+    """One control step of the real plant's substeps, compiled: per substep the motor drive at
+    the substep's wheel speeds, the casters' force held with the push over it, one RK4 step
+    (docs/equations.md §4, §8, §12), the wheel angles by the trapezoid rule. ``state``,
+    ``wheel_angles`` and the drive's and casters' state advance in place; ``delivered`` gets the
+    drive's summed torque, ``wheel`` the last substep's, ``held`` the last held force. False
+    (at the substep reached) when the drive got a non-finite input."""
+    n = state.shape[0]
+    speeds = np.empty((n, 2))
+    after = np.empty((n, 2))
+    force = np.empty((n, 2))
+    caster = np.zeros((n, 2))
+    _wheel_speeds(state[:, 3:5], radius, half_track, speeds)
+    delivered[:] = 0.0
+    for j in range(substeps):
+        if not _drive_step(torque, speeds, wheel, *drive):
+            return False
+        if casters_on:
+            _caster_step(state[:, 3], state[:, 4], h, caster, *casters)
+            for row in range(n):
+                held[row, 0] = push[row, 0] + caster[row, 0]
+                held[row, 1] = push[row, 1] + caster[row, 1]
+        _generalised_force(wheel, radius, half_track, force)
+        _rk4(state, j * h, h, 1, force, held, *plant)
+        _wheel_speeds(state[:, 3:5], radius, half_track, after)
+        for row in range(n):
+            for c in range(2):
+                wheel_angles[row, c] += 0.5 * h * (speeds[row, c] + after[row, c])
+                speeds[row, c] = after[row, c]
+                delivered[row, c] += wheel[row, c]
+    return True
