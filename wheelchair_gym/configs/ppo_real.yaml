@@ -1,7 +1,8 @@
 # PPO from scratch on the real plant, velocity action mode: the agent commands (v, w) as
 # a * (v_max, w_max) in place of the kinematic outer loop, and the base controller (2TSM) turns the
 # command into wheel torques; no tracking law in the loop. Same task, randomisation and budget as
-# residual_ppo_real.yaml.
+# residual_ppo_real.yaml. gSDE (use_sde): the command filter averages white action noise away;
+# exploration noise that is a function of the state, resampled once per rollout, moves the return.
 algorithm: PPO
 env_id: wheelchair_gym/WheelchairTrack-v0
 env_kwargs: {plant: real, backend: analytic, action_mode: velocity, floor_friction: [0.4, 0.9]}
@@ -21,5 +22,6 @@ hyperparameters:
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
+  use_sde: true
 eval: {freq: 50000, seeds: [1000, 1001, 1002]}
 checkpoint_freq: 50000
