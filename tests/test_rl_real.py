@@ -74,7 +74,7 @@ def test_zeroed_residual_agent_is_the_base_controller_on_the_real_plant(tmp_path
     normalizer.close()
 
 
-REAL_CONFIGS = ("residual_ppo_real", "residual_sac_real", "ppo_real")
+REAL_CONFIGS = ("residual_ppo_real", "residual_ppo_stack_real", "residual_sac_real", "ppo_real")
 
 
 @pytest.mark.parametrize("name", REAL_CONFIGS)
@@ -88,3 +88,26 @@ def test_real_plant_configs_train_randomised_on_the_analytic_model(name):
     )
     assert kwargs.get("randomize", True) and "payload" not in kwargs  # user and plant drawn
     assert len(cfg.seeds) >= 5 and not set(cfg.seeds) & set(cfg.eval.seeds)
+
+
+def test_obs_history_stacks_the_last_frames_oldest_first():
+    kwargs = {"backend": "analytic", "plant": "real"}
+    single = gym.make(RESIDUAL, **kwargs)
+    stacked = gym.make(RESIDUAL, obs_history=3, **kwargs)
+    assert stacked.observation_space.shape == (3 * single.observation_space.shape[0],)
+    frames = [single.reset(seed=4)[0]]
+    obs, _ = stacked.reset(seed=4)
+    np.testing.assert_array_equal(obs, np.concatenate(frames * 3))  # filled with the first
+    action = np.array([0.3, -0.2], dtype=np.float32)
+    for _ in range(5):
+        frames.append(single.step(action)[0])
+        obs = stacked.step(action)[0]
+        np.testing.assert_array_equal(obs, np.concatenate(([frames[0]] * 3 + frames)[-3:]))
+    for env in (single, stacked):
+        env.close()
+
+
+@pytest.mark.parametrize("bad", [0, 2.5, True, 33])
+def test_bad_obs_history_names_the_key(bad):
+    with pytest.raises(ValueError, match="obs_history"):
+        gym.make(RESIDUAL, backend="analytic", obs_history=bad)

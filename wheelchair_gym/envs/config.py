@@ -27,8 +27,10 @@ ACTION_MODES = ("torque", "residual", "velocity")
 PLANTS = ("ideal", "real")
 LOCALIZATIONS = ("true", "odometry", "odometry+fix")
 RENDER_MODES = ("rgb_array", "human")
-POLICY_KEYS = ("action_mode", "base_controller", "residual_fraction")
-"""Env keywords that belong to the policy being evaluated (how it acts), not to the scenario."""
+POLICY_KEYS = ("action_mode", "base_controller", "residual_fraction", "obs_history")
+"""Env keywords that belong to the policy being evaluated (how it acts and what it sees), not to
+the scenario."""
+MAX_OBS_HISTORY = 32
 
 
 @dataclass(frozen=True)
@@ -69,6 +71,7 @@ class TrackingConfig:
     residual_fraction: float = 0.25
     max_tracking_error: float | None = None
     velocity_error_weight: float = 0.0
+    obs_history: int = 1
     render_mode: str | None = None
     plant: str = "real"
     real_plant: dict = field(default_factory=dict)
@@ -389,6 +392,13 @@ def make_config(**kwargs) -> TrackingConfig:
         )
     number("residual_fraction", cfg.residual_fraction, 0, 1, open_low=True)
     number("velocity_error_weight", cfg.velocity_error_weight, 0.0, 100.0)
+    history = cfg.obs_history
+    if integer("obs_history (observations stacked)", history, 1) > MAX_OBS_HISTORY:
+        raise ValueError(
+            f"obs_history must be at most {MAX_OBS_HISTORY} stacked observations, got "
+            f"{history!r}; the latency is at most a few control steps"
+        )
+    object.__setattr__(cfg, "obs_history", int(history))
     if cfg.max_tracking_error is not None:
         number("max_tracking_error", cfg.max_tracking_error, 0, 100, open_low=True)
     if not isinstance(cfg.push, PushConfig):

@@ -139,7 +139,9 @@ class TrackingCore:
         self.payload = np.zeros((n, 3))
         self.truth: PlantState | None = None  # set by _sense at every reset and step
         self.ref_now = self.reference.at(self.step_count)  # the reference at the current instant
-        self.obs_size = len(OBS_NAMES) + (2 if cfg.action_mode == "residual" else 0)
+        frame = len(OBS_NAMES) + (2 if cfg.action_mode == "residual" else 0)
+        self.frames = np.zeros((n, cfg.obs_history, frame), dtype=np.float32)
+        self.obs_size = frame * cfg.obs_history
 
     @property
     def t(self) -> np.ndarray:
@@ -217,6 +219,7 @@ class TrackingCore:
         self.base_torque[rows] = 0.0
         self.payload[rows] = [(p.mass, p.offset_x, p.offset_y) for p in payloads]
         self._sense(rng, rows)
+        self.frames[rows] = self.frame()[rows, None]  # the history starts filled with the first
         return self.observe()[rows]
 
     # ---------------------------------------------------------------------------- stepping
@@ -254,6 +257,8 @@ class TrackingCore:
         self._sense(rng)
         self.base_torque = base
         self.last_action = action  # the observation carries the action just taken
+        self.frames = np.roll(self.frames, -1, axis=1)
+        self.frames[:, -1] = self.frame()
         obs = self.observe()
         truth, ref = self.truth, self.ref_now
         pos_err = np.hypot(ref.x - truth.pose[:, 0], ref.y - truth.pose[:, 1])
@@ -310,8 +315,13 @@ class TrackingCore:
     # ---------------------------------------------------------------------------- observing
 
     def observe(self) -> np.ndarray:
-        """The float32 observation of every robot (names in :data:`OBS_NAMES`) from the state
-        estimate at the current control instant."""
+        """The float32 observation of every robot: its last ``obs_history`` frames, oldest
+        first (docs/architecture.md §4)."""
+        return self.frames.reshape(self.n, -1).copy()
+
+    def frame(self) -> np.ndarray:
+        """The float32 observation frame of every robot (names in :data:`OBS_NAMES`) from the
+        state estimate at the current control instant."""
         pose, qd, ref = self.estimator.pose, self.estimator.qd, self.ref_now
         cmd = self.outer.current
         th = pose[:, 2]

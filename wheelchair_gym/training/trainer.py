@@ -85,6 +85,7 @@ def agent_metadata(cfg: TrainConfig, seed: int) -> dict[str, Any]:
             "action_mode": env_cfg.action_mode,
             "base_controller": env_cfg.base_controller,
             "residual_fraction": env_cfg.residual_fraction,
+            "obs_history": env_cfg.obs_history,
         },
         "seed": seed,
         "config": cfg.source,
