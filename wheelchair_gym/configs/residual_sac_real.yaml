@@ -1,10 +1,11 @@
 # Residual SAC on the real plant (same task, randomisation and correction bound as
 # residual_ppo_real.yaml). zero_init_action zeroes the mean layer and sets the log-std layer's
 # output to log_std_init; learning_starts 0 (no uniform-random warm-up actions): at step 0 the
-# deterministic policy is 2TSM. target_entropy -3 keeps exploration near std 0.05.
+# deterministic policy is 2TSM. target_entropy -3 keeps exploration near std 0.05. The reward's
+# velocity-error term (weight 0.02) as in residual_ppo_real.yaml.
 algorithm: SAC
 env_id: wheelchair_gym/WheelchairTrackResidual-v0
-env_kwargs: {plant: real, backend: analytic, residual_fraction: 0.25, floor_friction: [0.4, 0.9]}
+env_kwargs: {plant: real, backend: analytic, residual_fraction: 0.25, floor_friction: [0.4, 0.9], velocity_error_weight: 0.02}
 n_envs: 4
 normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0, gamma: 0.99}
 seeds: [0, 1, 2, 3, 4]
