@@ -111,3 +111,13 @@ def test_obs_history_stacks_the_last_frames_oldest_first():
 def test_bad_obs_history_names_the_key(bad):
     with pytest.raises(ValueError, match="obs_history"):
         gym.make(RESIDUAL, backend="analytic", obs_history=bad)
+
+
+def test_learning_curve_band_is_the_seed_iqm_at_common_steps():
+    from wheelchair_gym.training.curves import seed_band
+
+    curves = [([0, 10, 20], [1.0, 2.0, 3.0]), ([0, 10], [1.5, 2.5]), ([0, 10, 30], [0.5, 3.0, 9.0])]
+    steps, mid, low, high = seed_band(curves)
+    assert steps == [0, 10] and mid == [1.0, 2.5]  # the middle of three values
+    assert all(lo <= m <= hi for lo, m, hi in zip(low, mid, high, strict=True))
+    assert seed_band(curves[:1]) is None

@@ -3,7 +3,9 @@
 Each run folder (``train --out``) holds its event files under ``tb/``. For every agent name
 (the run folder's name up to ``_s<seed>``) one figure shows, against env steps, SB3's
 ``rollout/ep_rew_mean`` and the evaluator's ``eval/rmse_pos``, ``eval/iae_w`` and
-``eval/tv_torque``, one line per seed::
+``eval/tv_torque``, one line per seed and, with two seeds or more, the evaluations' IQM over the
+seeds at each evaluation step with its 95 % stratified-bootstrap interval (the evaluator's
+statistics, docs/architecture.md §6)::
 
     python -m wheelchair_gym.training.curves runs/training training/curves
 """
@@ -15,6 +17,9 @@ import re
 from collections import defaultdict
 from pathlib import Path
 
+import numpy as np
+
+from wheelchair_gym.evaluation.statistics import iqm_interval
 from wheelchair_gym.io import save_atomic, write_text_atomic
 
 CURVE_TAGS = ("rollout/ep_rew_mean", "eval/rmse_pos", "eval/iae_w", "eval/tv_torque")
@@ -34,6 +39,19 @@ def read_scalars(run_dir: Path) -> dict[str, tuple[list[int], list[float]]]:
             for event in acc.Scalars(tag):
                 merged[tag][event.step] = event.value
     return {tag: (sorted(v), [v[s] for s in sorted(v)]) for tag, v in merged.items()}
+
+
+def seed_band(curves: list[tuple[list[int], list[float]]]):
+    """``(steps, iqm, low, high)`` over the seeds' ``curves`` (steps, values) at the steps all
+    of them logged, or None with fewer than two seeds or no common step."""
+    if len(curves) < 2:
+        return None
+    steps = sorted(set.intersection(*(set(st) for st, _ in curves)))
+    if not steps:
+        return None
+    at = [dict(zip(st, vals, strict=True)) for st, vals in curves]
+    rows = [iqm_interval({"seeds": np.array([a[s] for a in at])}, ("curve", s)) for s in steps]
+    return steps, *([r[k] for r in rows] for k in ("iqm", "ci_low", "ci_high"))
 
 
 def plot_agent(agent: str, runs: dict[int, Path], out_png: Path) -> Path:
@@ -58,6 +76,12 @@ def plot_agent(agent: str, runs: dict[int, Path], out_png: Path) -> Path:
         ax.grid(alpha=0.3)
         if tag != "rollout/ep_rew_mean":
             ax.set_yscale("log")
+    for ax, tag in zip(axes, CURVE_TAGS, strict=True):
+        band = seed_band([read_scalars(run).get(tag, ([], [])) for run in runs.values()])
+        if tag.startswith("eval") and band is not None:
+            steps, mid, low, high = band
+            ax.plot(steps, mid, color="black", label="IQM over seeds")
+            ax.fill_between(steps, low, high, color="black", alpha=0.15, label="95 % interval")
     labelled = [ax for ax in axes if ax.lines]
     if labelled:
         labelled[0].legend()
