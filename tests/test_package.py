@@ -28,6 +28,9 @@ from wheelchair_gym.training.trainer import _policy_kwargs
 
 REPO = Path(__file__).resolve().parents[1]
 AGENTS = ("ppo", "residual_ppo", "residual_ppo_velocity", "sac")
+REAL_CONFIGS = ("ppo_real", "residual_ppo_real", "residual_ppo_stack_real", "residual_sac_real")
+CONFIGS = (*AGENTS, *REAL_CONFIGS)
+"""The shipped configs: one per shipped agent, and the real-plant ones (no agent shipped)."""
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +51,7 @@ def unpacked_wheel(tmp_path_factory) -> Path:
 
 def test_wheel_ships_configs_and_agents(unpacked_wheel):
     pkg = unpacked_wheel / "wheelchair_gym"
-    assert sorted(p.stem for p in (pkg / "configs").glob("*.yaml")) == sorted(AGENTS)
+    assert sorted(p.stem for p in (pkg / "configs").glob("*.yaml")) == sorted(CONFIGS)
     assert sorted(p.name for p in (pkg / "hyperparams").glob("*.yml")) == ["ppo.yml", "sac.yml"]
     for name in AGENTS:
         for suffix in (".zip", "_vecnormalize.pkl", ".json"):
@@ -105,7 +108,7 @@ def test_zoo_hyperparameters_restate_the_shipped_configs(algo, env_id):
 
 
 def test_config_by_name_or_path():
-    assert config_names() == sorted(AGENTS)
+    assert config_names() == sorted(CONFIGS)
     by_name = load_config("residual_ppo")
     by_path = load_config(REPO / "wheelchair_gym" / "configs" / "residual_ppo.yaml")
     assert by_name.to_dict() == by_path.to_dict() and by_name.source == "residual_ppo"

@@ -37,6 +37,7 @@ def cmd_train(args: argparse.Namespace, console: Console) -> int:
 
 def register_cli(subparsers: argparse._SubParsersAction) -> None:
     """Add ``train --config FILE [--timesteps N] [--seed S] --out DIR [--quiet]``."""
+    from wheelchair_gym.training.config import config_names
     parser = subparsers.add_parser(
         "train",
         help="train an RL agent from a YAML config (resumes a run found in --out)",
@@ -44,7 +45,7 @@ def register_cli(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--config",
         required=True,
-        help="a shipped config (ppo, residual_ppo, residual_ppo_velocity, sac) or a YAML file",
+        help=f"a shipped config ({', '.join(config_names())}) or a YAML file",
     )
     parser.add_argument("--out", required=True, help="output folder (checkpoints, tensorboard)")
     parser.add_argument("--timesteps", type=int, help="replace the config's total_timesteps")
