@@ -54,7 +54,9 @@ def test_true_state_observation_sees_the_perturbation():
     assert not np.array_equal(obs_a, obs_b)
 
 
-@pytest.mark.parametrize("name", ["residual_ppo_real", "residual_sac_real"])
+@pytest.mark.parametrize(
+    "name", ["residual_ppo_real", "residual_ppo_stack_real", "residual_sac_real"]
+)
 def test_zeroed_residual_agent_is_the_base_controller_on_the_real_plant(tmp_path, name):
     cfg = load_config(CONFIGS / f"{name}.yaml").with_overrides(seed=3)
     assert cfg.train_env_kwargs["plant"] == "real" and cfg.zero_init_action

@@ -38,6 +38,7 @@ def cmd_train(args: argparse.Namespace, console: Console) -> int:
 def register_cli(subparsers: argparse._SubParsersAction) -> None:
     """Add ``train --config FILE [--timesteps N] [--seed S] --out DIR [--quiet]``."""
     from wheelchair_gym.training.config import config_names
+
     parser = subparsers.add_parser(
         "train",
         help="train an RL agent from a YAML config (resumes a run found in --out)",
