@@ -361,6 +361,14 @@ def test_agent_in_other_spaces_fails_clearly(residual_run, tmp_path):
         check_policy(scenario, torque)
 
 
+def test_an_agent_is_checked_against_a_scenario_with_terrain_and_slopes(residual_run):
+    _, result, _ = residual_run
+    spec = resolve_policy(str(result.agent))
+    kerb = {"type": "bump", "x": 2.3, "height": 0.05, "depth": 2.0, "bevel": 0.1}
+    env = {"payload": {"mass": 75.0}, "slope": 0.0831, "terrain": [kerb]}
+    check_policy(Scenario("kerb", "wheelchair_gym/WheelchairTrackResidual-v0", env), spec)
+
+
 def test_agent_needs_its_vecnormalize_statistics(residual_run, tmp_path):
     _, result, _ = residual_run
     agent = tmp_path / "agent.zip"

@@ -94,10 +94,12 @@ def make_env(scenario: Scenario, policy: PolicySpec, **overrides) -> gym.Env:
 
 def check_policy(scenario: Scenario, policy: PolicySpec) -> None:
     """Fail before the first episode if the policy does not fit the scenario's env (a built-in
-    controller fits every env: it runs as the env's own base controller)."""
+    controller fits every env: it runs as the env's own base controller). The check builds the
+    env on the analytic backend, without slopes and terrain: they change no space, and that
+    backend refuses them."""
     if policy.kind == "controller":
         return
-    env = make_env(scenario, policy, backend="analytic", slope=0.0, cross_slope=0.0)
+    env = make_env(scenario, policy, backend="analytic", slope=0.0, cross_slope=0.0, terrain=None)
     try:
         make_actor(policy, env)
     finally:
