@@ -260,7 +260,7 @@ class TrackingCore:
         self._sense(rng)
         self.base_torque = base
         self.last_action = action  # the observation carries the action just taken
-        self.frames = np.roll(self.frames, -1, axis=1)
+        self.frames[:, :-1] = self.frames[:, 1:]  # in place; nothing to shift with one frame
         self.frames[:, -1] = self.frame()
         obs = self.observe()
         truth, ref = self.truth, self.ref_now
