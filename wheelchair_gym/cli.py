@@ -344,7 +344,12 @@ def cmd_table(args: argparse.Namespace, console: Console) -> int:
 
 def _print_matrix(args: argparse.Namespace, report: dict, console: Console) -> int:
     from wheelchair_gym.evaluation.metrics import METRIC_NAMES, RATE_METRICS
-    from wheelchair_gym.evaluation.report import header, scenario_matrix
+    from wheelchair_gym.evaluation.report import (
+        header,
+        scenario_matrix,
+        titled_markdown,
+        titled_table,
+    )
 
     if args.aggregate or args.pool or args.metrics:
         raise ValueError(
@@ -357,21 +362,9 @@ def _print_matrix(args: argparse.Namespace, report: dict, console: Console) -> i
     what = "episodes k/n" if args.matrix in RATE_METRICS else "IQM over its seeds [95 % CI]"
     title = f"{header(args.matrix)} per scenario: {what}"
     if args.markdown:
-        lines = [
-            f"**{title}**",
-            "",
-            "| " + " | ".join(head) + " |",
-            "|" + "|".join([":--", *(["--:"] * (len(head) - 1))]) + "|",
-        ]
-        lines += ["| " + " | ".join(row) + " |" for row in rows]
-        print("\n".join(lines))
+        print(titled_markdown(title, head, rows), end="")
     else:
-        table = Table(title=f"{report['suite']}: {title}")
-        for i, h in enumerate(head):
-            table.add_column(h, justify="left" if i == 0 else "right")
-        for row in rows:
-            table.add_row(*(c.replace("**", "") for c in row))
-        console.print(table)
+        console.print(titled_table(f"{report['suite']}: {title}", head, rows))
     return 0
 
 

@@ -444,34 +444,44 @@ def _bold_separated_best(cells, by_policy, policies, metric):
     return cells
 
 
+def titled_table(title: str, head: Sequence[str], rows: Sequence[Sequence[str]]) -> Table:
+    """A Rich table of text cells, the first column left-aligned; Markdown bold marks dropped."""
+    table = Table(title=title)
+    for i, h in enumerate(head):
+        table.add_column(h, justify="left" if i == 0 else "right")
+    for row in rows:
+        table.add_row(*(c.replace("**", "") for c in row))
+    return table
+
+
+def titled_markdown(title: str, head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """A GitHub Markdown table of text cells under its bold title."""
+    lines = [
+        f"**{_md_escape(title)}**",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "|".join([":--", *(["--:"] * (len(head) - 1))]) + "|",
+    ]
+    lines += ["| " + " | ".join(_md_escape(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines) + "\n"
+
+
 def aggregate_tables(
     report: dict, metrics: Sequence[str] = DEFAULT_TABLE_METRICS, baseline: str | None = None
 ) -> list[Table]:
     """:func:`aggregate_sections` as Rich tables."""
     rev = report.get("git_revision") or "no git revision"
-    tables = []
-    for title, head, rows in aggregate_sections(report, metrics, baseline):
-        table = Table(title=f"{report['suite']} ({rev}): {title}")
-        for i, h in enumerate(head):
-            table.add_column(h, justify="left" if i == 0 else "right")
-        for row in rows:
-            table.add_row(*row)
-        tables.append(table)
-    return tables
+    return [
+        titled_table(f"{report['suite']} ({rev}): {title}", head, rows)
+        for title, head, rows in aggregate_sections(report, metrics, baseline)
+    ]
 
 
 def aggregate_markdown(
     report: dict, metrics: Sequence[str] = DEFAULT_TABLE_METRICS, baseline: str | None = None
 ) -> str:
     """:func:`aggregate_sections` as GitHub Markdown tables, each under its title."""
-    parts = []
-    for title, head, rows in aggregate_sections(report, metrics, baseline):
-        lines = [
-            f"**{_md_escape(title)}**",
-            "",
-            "| " + " | ".join(head) + " |",
-            "|" + "|".join([":--", *(["--:"] * (len(head) - 1))]) + "|",
-        ]
-        lines += ["| " + " | ".join(_md_escape(c) for c in row) + " |" for row in rows]
-        parts.append("\n".join(lines) + "\n")
-    return "\n".join(parts)
+    return "\n".join(
+        titled_markdown(title, head, rows)
+        for title, head, rows in aggregate_sections(report, metrics, baseline)
+    )
