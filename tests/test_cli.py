@@ -1,5 +1,6 @@
 """The wheelchair-gym command: design and reproduce thesis."""
 
+import contextlib
 import json
 import os
 import signal
@@ -211,10 +212,18 @@ def evaluation(tmp_path):
         "    env_id: wheelchair_gym/DDMRTrack-v0\n"
         "    env: {backend: analytic, episode_length: 4.0}\n"
     )
-    root = Path(__file__).resolve().parents[1]
     argv = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--workers", "2"]
+    with running_cli([*argv, "--out", str(tmp_path / "out")], tmp_path / "out", episodes=1) as proc:
+        yield proc
+
+
+@contextlib.contextmanager
+def running_cli(argv, out, episodes):
+    """Run ``wheelchair-gym ARGV`` in a process of its own until ``episodes`` results of the
+    ``lab`` scenario are in ``out``, then hand it over; it is killed on leaving the block."""
+    root = Path(__file__).resolve().parents[1]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "wheelchair_gym.cli", *argv, "--out", str(tmp_path / "out")],
+        [sys.executable, "-m", "wheelchair_gym.cli", *argv],
         cwd=root,
         env={**os.environ, "PYTHONPATH": str(root)},
         stdout=subprocess.PIPE,
@@ -223,7 +232,7 @@ def evaluation(tmp_path):
     )
     try:
         deadline = time.monotonic() + 120
-        while not list(tmp_path.glob("out/episodes/2tsm/lab/seed*.json")):
+        while len(list(Path(out).glob("episodes/2tsm/lab/seed*.json"))) < episodes:
             assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
             time.sleep(0.05)
         yield proc

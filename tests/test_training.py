@@ -366,7 +366,11 @@ def test_an_agent_is_checked_against_a_scenario_with_terrain_and_slopes(residual
     spec = resolve_policy(str(result.agent))
     kerb = {"type": "bump", "x": 2.3, "height": 0.05, "depth": 2.0, "bevel": 0.1}
     env = {"payload": {"mass": 75.0}, "slope": 0.0831, "terrain": [kerb]}
-    check_policy(Scenario("kerb", "wheelchair_gym/WheelchairTrackResidual-v0", env), spec)
+    scenario = Scenario("kerb", "wheelchair_gym/WheelchairTrackResidual-v0", env)
+    assert check_policy(scenario, spec) is None  # the agent fits; terrain is no reason to refuse
+    torque = dataclasses.replace(spec, env_kwargs={"action_mode": "torque"})
+    with pytest.raises(ValueError, match="does not fit"):  # and the check still checks there
+        check_policy(scenario, torque)
 
 
 def test_agent_needs_its_vecnormalize_statistics(residual_run, tmp_path):
