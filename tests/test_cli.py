@@ -1,6 +1,5 @@
 """The wheelchair-gym command: design and reproduce thesis."""
 
-import contextlib
 import json
 import os
 import signal
@@ -212,18 +211,10 @@ def evaluation(tmp_path):
         "    env_id: wheelchair_gym/DDMRTrack-v0\n"
         "    env: {backend: analytic, episode_length: 4.0}\n"
     )
-    argv = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--workers", "2"]
-    with running_cli([*argv, "--out", str(tmp_path / "out")], tmp_path / "out", episodes=1) as proc:
-        yield proc
-
-
-@contextlib.contextmanager
-def running_cli(argv, out, episodes):
-    """Run ``wheelchair-gym ARGV`` in a process of its own until ``episodes`` results of the
-    ``lab`` scenario are in ``out``, then hand it over; it is killed on leaving the block."""
     root = Path(__file__).resolve().parents[1]
+    argv = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--workers", "2"]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "wheelchair_gym.cli", *argv],
+        [sys.executable, "-m", "wheelchair_gym.cli", *argv, "--out", str(tmp_path / "out")],
         cwd=root,
         env={**os.environ, "PYTHONPATH": str(root)},
         stdout=subprocess.PIPE,
@@ -232,7 +223,7 @@ def running_cli(argv, out, episodes):
     )
     try:
         deadline = time.monotonic() + 120
-        while len(list(Path(out).glob("episodes/2tsm/lab/seed*.json"))) < episodes:
+        while not list(tmp_path.glob("out/episodes/2tsm/lab/seed*.json")):
             assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
             time.sleep(0.05)
         yield proc

@@ -2,15 +2,16 @@
 
 import json
 import os
+import signal
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import ray
 
-from tests.test_cli import running_cli
-from tests.test_evaluation import TINY
 from wheelchair_gym.cli import main
 from wheelchair_gym.evaluation import runner
 from wheelchair_gym.evaluation.executors import LocalPool, RayExecutor, connect_ray
@@ -18,6 +19,20 @@ from wheelchair_gym.evaluation.policies import resolve_policy
 from wheelchair_gym.evaluation.records import SIGNALS, EpisodeRecord
 from wheelchair_gym.evaluation.suites import load_suite, parse_suite
 
+ROOT = Path(__file__).resolve().parents[1]
+TINY = """
+name: tiny
+seeds: [0, 1]
+scenarios:
+  - name: lab-left
+    env_id: wheelchair_gym/DDMRTrack-v0
+    env: {backend: analytic, payload: {mass: 3.5, offset_y: 0.05}, episode_length: 1.0,
+          sensor_noise: 0.02}
+  - name: chair-pybullet
+    env_id: wheelchair_gym/WheelchairTrack-v0
+    seeds: [0]
+    env: {payload: {mass: 90.0, offset_x: 0.1}, episode_length: 1.0}
+"""
 LONG = (
     "name: long\nseeds: [0, 1, 2, 3, 4, 5, 6, 7]\nscenarios:\n  - name: lab\n"
     "    env_id: wheelchair_gym/DDMRTrack-v0\n    env: {backend: analytic, episode_length: 2.0}\n"
@@ -101,8 +116,23 @@ def test_a_killed_drivers_rerun_keeps_its_finished_episodes(cluster, tmp_path):
     out = tmp_path / "out"
     argv = ["evaluate", "--controller", "2tsm", "--suite", str(tmp_path / "long.yaml")]
     argv += ["--out", str(out), "--executor", "ray", "--ray-address", cluster]
-    with running_cli(argv, out, episodes=2):
-        pass  # killed (SIGKILL) once two episodes are recorded
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wheelchair_gym.cli", *argv],
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while len(list(out.glob("episodes/2tsm/lab/seed*.json"))) < 2:
+            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
+            time.sleep(0.05)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        proc.stdout.close()
     before = _episode_files(out)
     assert 4 <= len(before) < 16  # at least two whole episodes (.json + .npz), not all eight
     suite = load_suite(tmp_path / "long.yaml")
