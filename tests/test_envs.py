@@ -259,3 +259,32 @@ def test_velocity_error_weight_subtracts_the_scaled_true_velocity_error():
     assert r1 < r0
     with pytest.raises(ValueError, match="velocity_error_weight"):
         gym.make("wheelchair_gym/WheelchairTrack-v0", velocity_error_weight=-1.0)
+
+
+def test_tracking_scale_and_torque_rate_weight_reshape_the_reward_terms():
+    kw = dict(backend="analytic", payload={"mass": 90.0, "offset_x": 0.1}, episode_length=1.0)
+    plain = gym.make("wheelchair_gym/WheelchairTrackResidual-v0", **kw)
+    shaped = gym.make(
+        "wheelchair_gym/WheelchairTrackResidual-v0",
+        tracking_scale=0.4,
+        torque_rate_weight=0.5,
+        **kw,
+    )
+    plain.reset(seed=3)
+    shaped.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        action = rng.uniform(-1, 1, 2).astype(np.float32)
+        _, _, *_, info = plain.step(action)
+        _, r1, *_, info1 = shaped.step(action)
+        assert info1["pos_error"] == info["pos_error"]  # the same episode, only scored otherwise
+        tracking = np.exp(-((info["pos_error"] / 0.4) ** 2))
+        assert info1["reward_tracking"] == pytest.approx(tracking, rel=1e-12)
+        assert info1["reward_torque_rate"] == pytest.approx(
+            info["reward_torque_rate"] * 0.05, rel=1e-12, abs=1e-15
+        )
+        assert r1 == pytest.approx(tracking + info1["reward_torque_rate"], rel=1e-12)
+    assert info["reward_torque_rate"] < 0
+    for bad in ({"tracking_scale": 0.0}, {"torque_rate_weight": -1.0}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            gym.make("wheelchair_gym/WheelchairTrack-v0", **bad)

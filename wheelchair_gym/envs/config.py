@@ -71,6 +71,8 @@ class TrackingConfig:
     residual_fraction: float = 0.25
     max_tracking_error: float | None = None
     velocity_error_weight: float = 0.0
+    tracking_scale: float | None = None
+    torque_rate_weight: float = 10.0
     obs_history: int = 1
     render_mode: str | None = None
     plant: str = "real"
@@ -97,6 +99,10 @@ class TrackingConfig:
     def real_plant_resolved(self) -> RealPlant:
         """The robot's real-plant defaults with the ``real_plant`` overrides applied."""
         return _real_plant(self.robot_spec.real, self.real_plant)
+
+    @property
+    def tracking_scale_resolved(self) -> float:
+        return self.tracking_scale or self.robot_spec.position_scale
 
     @property
     def max_tracking_error_resolved(self) -> float:
@@ -392,6 +398,9 @@ def make_config(**kwargs) -> TrackingConfig:
         )
     number("residual_fraction", cfg.residual_fraction, 0, 1, open_low=True)
     number("velocity_error_weight", cfg.velocity_error_weight, 0.0, 100.0)
+    number("torque_rate_weight", cfg.torque_rate_weight, 0.0, 1000.0)
+    if cfg.tracking_scale is not None:
+        number("tracking_scale (m)", cfg.tracking_scale, 0, 100, open_low=True)
     history = cfg.obs_history
     if integer("obs_history (observations stacked)", history, 1) > MAX_OBS_HISTORY:
         raise ValueError(

@@ -113,7 +113,13 @@ class TrackingCore:
         self.actuator = DelayedTorque(n, cfg.actuation_delay)
         self.sensors = Sensors(spec.params, cfg.sensor_noise)
         self.estimator = Estimator(n)
-        self.reward = Reward(n, self.position_scale, self.torque_limit, cfg.velocity_error_weight)
+        self.reward = Reward(
+            n,
+            cfg.tracking_scale_resolved,
+            self.torque_limit,
+            cfg.torque_rate_weight,
+            cfg.velocity_error_weight,
+        )
         self.stages = [
             self.reference,
             self.outer,

@@ -22,7 +22,6 @@ from wheelchair_gym.trajectories import ReferenceSample, Trajectory
 
 COMMAND_FILTER_TAU = 0.1
 """s; velocity mode low-passes the agent's command so that the 2TSM sees a continuous q''_r."""
-TORQUE_RATE_PENALTY = 10.0
 VELOCITY_ERROR_SCALE = np.array([0.01, 0.01])
 """m/s, rad/s; the unit of the optional velocity-error reward term (``velocity_error_weight``)."""
 
@@ -227,12 +226,14 @@ class Estimator(Stage):
 
 
 class Reward(Stage):
-    """``r = exp(-(d_e / sigma)^2) - 10 sum(((tau_k - tau_{k-1}) / limit)^2)
-    - w (|e_v| / 0.01 + |e_w| / 0.01)``, returned with its three terms."""
+    """``r = exp(-(d_e / sigma)^2) - k sum(((tau_k - tau_{k-1}) / limit)^2)
+    - w (|e_v| / 0.01 + |e_w| / 0.01)``, returned with its three terms (docs/architecture.md §4)."""
 
-    def __init__(self, n: int, position_scale: float, torque_limit: float, velocity_weight):
-        self.position_scale, self.torque_limit = position_scale, torque_limit
-        self.velocity_weight = velocity_weight
+    def __init__(
+        self, n: int, sigma: float, torque_limit: float, torque_rate_weight: float, velocity_weight
+    ):
+        self.sigma, self.torque_limit = sigma, torque_limit
+        self.torque_rate_weight, self.velocity_weight = torque_rate_weight, velocity_weight
         self.prev_torque = np.zeros((n, 2))
 
     def reset(self, rows, rng) -> None:
@@ -244,8 +245,8 @@ class Reward(Stage):
         rate = (applied - self.prev_torque) / self.torque_limit
         self.prev_torque = applied
         terms = {
-            "reward_tracking": np.exp(-((pos_error / self.position_scale) ** 2)),
-            "reward_torque_rate": -TORQUE_RATE_PENALTY * np.sum(rate * rate, axis=-1),
+            "reward_tracking": np.exp(-((pos_error / self.sigma) ** 2)),
+            "reward_torque_rate": -self.torque_rate_weight * np.sum(rate * rate, axis=-1),
         }
         total = terms["reward_tracking"] + terms["reward_torque_rate"]
         terms["reward_velocity"] = np.zeros_like(total)

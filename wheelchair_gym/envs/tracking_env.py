@@ -102,10 +102,11 @@ class TrackingEnv(gym.Env):
     2TSM torque over the limit. Measured velocities carry the configured sensor noise.
 
     ## Reward
-    ``r = exp(-(d_e / sigma)^2) - 10 * sum(((tau_k - tau_{k-1}) / torque_limit)^2)
+    ``r = exp(-(d_e / sigma)^2) - k * sum(((tau_k - tau_{k-1}) / torque_limit)^2)
     - velocity_error_weight * (|e_v| / 0.01 m/s + |e_w| / 0.01 rad/s)``: tracking (``d_e`` the
-    distance to the reference point; sigma 0.05 m lab DDMR, 0.10 m wheelchair) minus a torque-rate
-    penalty that punishes chattering, minus (when ``velocity_error_weight`` > 0, default 0) the
+    distance to the reference point; sigma the ``tracking_scale``, by default 0.05 m lab DDMR,
+    0.10 m wheelchair) minus a torque-rate penalty (``torque_rate_weight`` k, default 10) that
+    punishes chattering, minus (when ``velocity_error_weight`` > 0, default 0) the
     true velocity error to the inner loop's command, which resolves the millimetre-level errors
     that the position term cannot. At most 1 per step.
 
@@ -150,7 +151,8 @@ class TrackingEnv(gym.Env):
     ``sensor_noise`` (std of wheel speeds, rad/s), ``actuation_delay`` (control steps),
     ``control_rate``/``physics_rate`` (Hz; the second a multiple of the first),
     ``episode_length`` (s), ``residual_fraction``, ``max_tracking_error`` (m),
-    ``velocity_error_weight``, ``render_mode``; ``plant`` (``real`` default, or ``ideal``, the
+    ``velocity_error_weight``, ``tracking_scale``, ``torque_rate_weight``, ``render_mode``;
+    ``plant`` (``real`` default, or ``ideal``, the
     first release's chair; ``real``: the motor drive, latency in seconds, encoders, odometry with
     calibration error fused with a delayed position fix, caster friction and scrub and compliant
     tyres on PyBullet, the sustained tip test; per-robot defaults in ``RobotSpec.real``),
