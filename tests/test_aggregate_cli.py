@@ -135,3 +135,36 @@ def test_gate_and_tables_read_old_reports_without_an_aggregate(tiny_report, tmp_
     assert (
         main(["gate", "--report", str(tmp_path / "old.json"), "--baseline", str(tiny_report)]) == 0
     )
+
+
+def _report_file(folder: Path, name: str, rows: list[EpisodeResult]) -> Path:
+    path = folder / name / "report.json"
+    path.parent.mkdir()
+    path.write_text(json.dumps(build_report(rows, suite="tiny", version="0", git_revision=None)))
+    return path
+
+
+def test_table_merges_reports_and_pools_training_seeds_into_one_row(tmp_path, capsys):
+    base = [EpisodeResult("2tsm", "lab", s, {"rmse_pos": 1.0 + s, "success": 1.0}) for s in (0, 1)]
+    runs = [
+        EpisodeResult(f"agent_s{k}", "lab", s, {"rmse_pos": 0.5 + k + s, "success": 1.0})
+        for k in (0, 1)
+        for s in (0, 1)
+    ]
+    first = _report_file(tmp_path, "a", base + runs[:2])
+    second = _report_file(tmp_path, "b", base + runs[2:])
+    reports = f"{first},{second}"
+    argv = ["table", "--report", reports, "--group", "agent=agent_s*", "--aggregate"]
+    assert main([*argv, "--metrics", "rmse_pos", "--markdown"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("| agent | 4 | 1 |") == 3 and out.count("| 2tsm | 2 | 1 |") == 3  # 2tsm once
+    assert "| agent | 4 | 1 | 1.5 [" in out  # IQM of 0.5, 1.5, 1.5, 2.5
+
+    assert main(["table", "--report", reports, "--group", "x=nothing*"]) == 2
+    assert "--group x=nothing* matches no policy" in capsys.readouterr().out
+    assert main(["table", "--report", reports, "--group", "agent"]) == 2
+    assert "--group needs LABEL=GLOB" in capsys.readouterr().out
+    clash = [EpisodeResult("2tsm", "lab", 0, {"rmse_pos": 9.0, "success": 1.0})]
+    other = _report_file(tmp_path, "c", clash)
+    assert main(["table", "--report", f"{first},{other}"]) == 2
+    assert "seed 0 differs from the same episode" in capsys.readouterr().out

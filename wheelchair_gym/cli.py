@@ -311,21 +311,33 @@ def cmd_gate(args: argparse.Namespace, console: Console) -> int:
 
 
 def cmd_table(args: argparse.Namespace, console: Console) -> int:
-    from wheelchair_gym.evaluation.report import load_report, markdown_table, results_table
+    from wheelchair_gym.evaluation.report import (
+        group_policies,
+        load_report,
+        markdown_table,
+        merge_reports,
+        results_table,
+    )
 
-    report = load_report(Path(args.report))
+    report = merge_reports([load_report(Path(p)) for p in args.report], args.report)
+    if args.group:
+        report = group_policies(report, _groups(args.group))
     if args.scenarios:
         known = sorted({row["scenario"] for row in report["results"]})
         unknown = [pat for pat in args.scenarios if not fnmatch.filter(known, pat)]
         if unknown:
-            raise ValueError(f"{args.report} has no scenario(s) {unknown}; it has {known}")
+            raise ValueError(
+                f"{', '.join(args.report)} has no scenario(s) {unknown}; it has {known}"
+            )
         chosen = {name for pat in args.scenarios for name in fnmatch.filter(known, pat)}
         report["results"] = [r for r in report["results"] if r["scenario"] in chosen]
     if args.controllers:
         known = sorted({row["controller"] for row in report["results"]})
         unknown = sorted(set(args.controllers) - set(known))
         if unknown:
-            raise ValueError(f"{args.report} has no controller(s) {unknown}; it has {known}")
+            raise ValueError(
+                f"{', '.join(args.report)} has no controller(s) {unknown}; it has {known}"
+            )
         report["results"] = [r for r in report["results"] if r["controller"] in args.controllers]
     if args.matrix:
         return _print_matrix(args, report, console)
@@ -340,6 +352,17 @@ def cmd_table(args: argparse.Namespace, console: Console) -> int:
     else:
         console.print(results_table(report, _table_metrics(args)))
     return 0
+
+
+def _groups(texts: list[str]) -> dict[str, str]:
+    """``{label: glob}`` of the ``--group LABEL=GLOB`` arguments."""
+    groups = {}
+    for text in texts:
+        label, sep, pattern = text.partition("=")
+        if not sep or not label.strip() or not pattern.strip():
+            raise ValueError(f"--group needs LABEL=GLOB (e.g. ppo=ppo_s*), got {text!r}")
+        groups[label.strip()] = pattern.strip()
+    return groups
 
 
 def _print_matrix(args: argparse.Namespace, report: dict, console: Console) -> int:
@@ -377,7 +400,7 @@ def _print_aggregate(args: argparse.Namespace, report: dict, console: Console) -
             "episodes already, stratified by scenario (pooling would remove the strata)"
         )
     if not report["results"]:
-        raise ValueError(f"{args.report} has no episodes to aggregate")
+        raise ValueError(f"{', '.join(args.report)} has no episodes to aggregate")
     metrics = _table_metrics(args)
     if args.markdown:
         print(aggregate_markdown(report, metrics, args.baseline), end="")
@@ -619,7 +642,19 @@ def build_parser() -> argparse.ArgumentParser:
     gate.set_defaults(func=cmd_gate)
 
     tab = sub.add_parser("table", help="print a report's controllers x scenarios table")
-    tab.add_argument("--report", required=True, help="report.json")
+    tab.add_argument(
+        "--report",
+        required=True,
+        type=_list_arg,
+        help="report.json, or several of one suite, comma-separated (their episodes merged)",
+    )
+    tab.add_argument(
+        "--group",
+        metavar="LABEL=GLOB",
+        action="append",
+        help="pool the policies matching GLOB into one row LABEL (e.g. a recipe's training "
+        "seeds: ppo=ppo_s*); repeatable",
+    )
     tab.add_argument("--metrics", type=_list_arg, help="columns, comma-separated")
     tab.add_argument(
         "--scenarios", type=_list_arg, help="only these scenarios, comma-separated (wc-* globs)"

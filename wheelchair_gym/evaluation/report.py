@@ -18,6 +18,7 @@ disagree with them.
 from __future__ import annotations
 
 import csv
+import fnmatch
 import io
 import json
 import math
@@ -139,6 +140,45 @@ def _check_unique(rows: Sequence[EpisodeResult]) -> None:
                 f"duplicate result for controller {key[0]!r}, scenario {key[1]!r}, seed {key[2]}"
             )
         seen.add(key)
+
+
+def merge_reports(reports: Sequence[dict], names: Sequence[str]) -> dict:
+    """One report holding the episodes of several of the same suite (``names`` label them in
+    errors): an episode found in more than one (the baseline scored in each run) is kept once
+    when its metrics agree; a ValueError names it when they differ."""
+    suites = sorted({r["suite"] for r in reports})
+    if len(suites) > 1:
+        raise ValueError(f"reports {list(names)} are of different suites {suites}; merge one suite")
+    merged = dict(reports[0])
+    rows: dict[tuple, dict] = {}
+    for report, name in zip(reports, names, strict=True):
+        for row in report["results"]:
+            key = (row["controller"], row["scenario"], row["seed"])
+            if key in rows and rows[key]["metrics"] != row["metrics"]:
+                raise ValueError(
+                    f"{name}: controller {key[0]!r}, scenario {key[1]!r}, seed {key[2]} differs "
+                    "from the same episode in an earlier report (another revision or model?)"
+                )
+            rows.setdefault(key, row)
+    merged["results"] = list(rows.values())
+    return merged
+
+
+def group_policies(report: dict, groups: dict[str, str]) -> dict:
+    """The report with every policy matching a glob of ``groups`` (``{label: glob}``) renamed
+    to its label, so that one row pools the runs of one recipe (e.g. its training seeds); a
+    ValueError names a glob that matches no policy."""
+    known = sorted({r["controller"] for r in report["results"]})
+    rename = {}
+    for label, pattern in groups.items():
+        matched = fnmatch.filter(known, pattern)
+        if not matched:
+            raise ValueError(f"--group {label}={pattern} matches no policy; the report has {known}")
+        rename.update(dict.fromkeys(matched, label))
+    results = [
+        {**r, "controller": rename.get(r["controller"], r["controller"])} for r in report["results"]
+    ]
+    return {**report, "results": results}
 
 
 def results_of(report: dict) -> list[EpisodeResult]:
