@@ -25,7 +25,7 @@ from wheelchair_gym.evaluation.runner import check_policy, record_episode
 from wheelchair_gym.evaluation.suites import Scenario
 from wheelchair_gym.training import load_config, train
 from wheelchair_gym.training.agents import publish_best
-from wheelchair_gym.training.callbacks import EVAL_METRICS
+from wheelchair_gym.training.callbacks import EVAL_METRICS, best_key
 from wheelchair_gym.training.cli import register_cli
 from wheelchair_gym.training.config import parse_config
 from wheelchair_gym.training.curves import plot_all, read_scalars
@@ -205,7 +205,7 @@ def test_config_smoke_trains(tmp_path, name, changes, steps):
 def test_residual_smoke_trains(residual_run):
     _, result, _ = residual_run
     assert result.num_timesteps == 2048
-    assert set(result.history[-1]) >= {*EVAL_METRICS, "tipped", "num_timesteps"}
+    assert set(result.history[-1]) >= {*EVAL_METRICS, "tipped", "path_lost", "num_timesteps"}
     meta = json.loads(result.agent.with_suffix(".json").read_text())
     assert meta["env_kwargs"]["action_mode"] == "residual"
 
@@ -420,3 +420,11 @@ def test_same_seed_same_agent(tmp_path):
         params.append(model.policy.state_dict())
     for key, value in params[0].items():
         assert torch.equal(value, params[1][key]), key
+
+
+def test_the_best_model_is_one_that_kept_the_path_before_one_with_a_small_rmse_over_a_short_run():
+    lost_early = {"tipped": 0.0, "path_lost": 1.0, "rmse_pos": 0.2}  # cut short at 0.5 m
+    completed = {"tipped": 0.0, "path_lost": 0.0, "rmse_pos": 0.3}
+    assert best_key(completed) < best_key(lost_early)
+    assert best_key({"tipped": 0.0, "rmse_pos": 0.3}) == best_key(completed)  # older histories
+    assert best_key({**lost_early, "tipped": 0.0}) < best_key({**completed, "tipped": 1 / 3})

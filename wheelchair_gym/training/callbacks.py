@@ -21,13 +21,15 @@ from wheelchair_gym.io import write_json_atomic
 from wheelchair_gym.training.checkpoints import save_agent, save_checkpoint
 
 EVAL_METRICS = ("iae_v", "iae_w", "rmse_pos", "tv_torque")
-"""Evaluator metrics logged as ``eval/<name>`` (means over the evaluation episodes), beside
-``eval/tipped`` (share of episodes that tipped) and ``eval/success``."""
+"""Evaluator metrics logged as ``eval/<name>`` (means over the evaluation episodes), beside the
+shares ``eval/tipped``, ``eval/path_lost`` and ``eval/success``."""
 
 
-def best_key(summary: dict[str, float]) -> tuple[float, float]:
-    """The best-model criterion, lower is better: fewest tip-overs, then lowest mean rmse_pos."""
-    return (summary["tipped"], summary["rmse_pos"])
+def best_key(summary: dict[str, float]) -> tuple[float, float, float]:
+    """The best-model criterion, lower is better: fewest tip-overs, then fewest lost paths, then
+    lowest mean rmse_pos (an episode cut short when the path is lost has a small rmse_pos over
+    its few seconds; histories written before ``path_lost`` was logged count none)."""
+    return (summary["tipped"], summary.get("path_lost", 0.0), summary["rmse_pos"])
 
 
 class _Periodic(BaseCallback):
@@ -106,13 +108,15 @@ class EvalCallback(_Periodic):
         return action
 
     def evaluate(self) -> dict[str, float]:
-        """Run one episode per seed; mean metrics plus ``tipped`` and ``success`` shares."""
+        """Run one episode per seed; mean metrics plus ``tipped``, ``path_lost`` and ``success``
+        shares."""
         self.last_results = [
             record_episode(self.env, self.act, seed, "training", "eval")[0] for seed in self.seeds
         ]
         metrics = [r.metrics for r in self.last_results]
         summary = {k: float(np.mean([m[k] for m in metrics])) for k in EVAL_METRICS}
         summary["tipped"] = float(np.mean([bool(m["tipped"]) for m in metrics]))
+        summary["path_lost"] = float(np.mean([bool(m["path_lost"]) for m in metrics]))
         summary["success"] = float(np.mean([bool(m["success"]) for m in metrics]))
         return summary
 
