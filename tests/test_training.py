@@ -28,7 +28,7 @@ from wheelchair_gym.training.agents import publish_best
 from wheelchair_gym.training.callbacks import EVAL_METRICS, best_key
 from wheelchair_gym.training.cli import register_cli
 from wheelchair_gym.training.config import parse_config
-from wheelchair_gym.training.curves import plot_all, read_scalars
+from wheelchair_gym.training.curves import plot_all, read_scalars, training_cost
 from wheelchair_gym.training.trainer import make_model
 from wheelchair_gym.training.vec_env import TrackingSB3VecEnv
 
@@ -404,6 +404,16 @@ def test_curves_and_publish(residual_run, tmp_path):
     runs = result.agent.parent.parent
     (png,) = plot_all(runs, tmp_path / "curves")
     assert png.name == "residual_ppo.png" and png.read_bytes()[:4] == b"\x89PNG"
+    history = json.loads((runs / "residual_ppo_s0" / "eval_history.json").read_text())
+    cost = training_cost(runs / "residual_ppo_s0")
+    assert cost["level"] == pytest.approx(history[0]["rmse_pos"], rel=1e-6)  # float32 in tb
+    assert cost["steps"] == history[-1]["num_timesteps"] and cost["seconds"] > 0
+    assert training_cost(runs / "residual_ppo_s0", level=0.0)["steps_to_level"] is None
+    easy = training_cost(runs / "residual_ppo_s0", level=10.0)
+    assert easy["steps_to_level"] == history[1]["num_timesteps"]
+    assert 0 < easy["seconds_to_level"] <= cost["seconds"]
+    index = (tmp_path / "curves" / "README.md").read_text()
+    assert "| residual_ppo | 0 | " in index and "env steps to it" in index
     (agent,) = publish_best(runs, tmp_path / "agents")
     meta = json.loads(agent.with_suffix(".json").read_text())
     assert meta["run"] == "residual_ppo_s0" and meta["seeds_trained"] == [0]

@@ -5,9 +5,12 @@ Each run folder (``train --out``) holds its event files under ``tb/``. For every
 ``rollout/ep_rew_mean`` and the evaluator's ``eval/rmse_pos``, ``eval/iae_w`` and
 ``eval/tv_torque``, one line per seed and, with two seeds or more, the evaluations' IQM over the
 seeds at each evaluation step with its 95 % stratified-bootstrap interval (the evaluator's
-statistics, docs/architecture.md §6)::
+statistics, docs/architecture.md §6). The index ``README.md`` beside the PNGs has the cost
+table: per run, env steps and wall-clock in all and until its evaluation's ``rmse_pos`` first
+fell below a level (by default the run's own step-0 value: for a residual agent, whose policy starts
+at zero, the base controller's)::
 
-    python -m wheelchair_gym.training.curves runs/training training/curves
+    python -m wheelchair_gym.training.curves runs/training training/curves [--level 0.0248]
 """
 
 from __future__ import annotations
@@ -26,9 +29,12 @@ CURVE_TAGS = ("rollout/ep_rew_mean", "eval/rmse_pos", "eval/iae_w", "eval/tv_tor
 RUN_NAME = re.compile(r"^(?P<agent>.+)_s(?P<seed>\d+)$")
 
 
-def read_scalars(run_dir: Path) -> dict[str, tuple[list[int], list[float]]]:
+def read_scalars(
+    run_dir: Path, wall_time: bool = False
+) -> dict[str, tuple[list[int], list[float]]]:
     """``tag -> (steps, values)`` of every scalar in the event files under ``run_dir/tb``
-    (a resumed run's files are merged; a step logged twice keeps its last value)."""
+    (a resumed run's files are merged; a step logged twice keeps its last value); with
+    ``wall_time`` the values are the seconds since the epoch at which each was logged."""
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
     merged: dict[str, dict[int, float]] = defaultdict(dict)
@@ -37,8 +43,50 @@ def read_scalars(run_dir: Path) -> dict[str, tuple[list[int], list[float]]]:
         acc.Reload()
         for tag in acc.Tags()["scalars"]:
             for event in acc.Scalars(tag):
-                merged[tag][event.step] = event.value
+                merged[tag][event.step] = event.wall_time if wall_time else event.value
     return {tag: (sorted(v), [v[s] for s in sorted(v)]) for tag, v in merged.items()}
+
+
+def training_cost(run: Path, level: float | None = None) -> dict:
+    """Env steps and wall-clock of ``run`` in all and until its ``eval/rmse_pos`` first fell
+    below ``level`` (default: its step-0 value) at an evaluation after step 0; None where it
+    never did. Wall-clock is counted from the step-0 evaluation."""
+    steps, values = read_scalars(run).get("eval/rmse_pos", ([], []))
+    if not steps:
+        raise ValueError(f"{run} logged no eval/rmse_pos; is it a training run folder?")
+    _, times = read_scalars(run, wall_time=True)["eval/rmse_pos"]
+    goal = values[0] if level is None else level
+    reached = next((k for k in range(1, len(steps)) if values[k] < goal), None)
+    return {
+        "level": goal,
+        "steps": steps[-1],
+        "seconds": times[-1] - times[0],
+        "steps_to_level": None if reached is None else steps[reached],
+        "seconds_to_level": None if reached is None else times[reached] - times[0],
+        "final": values[-1],
+    }
+
+
+def cost_lines(groups: dict[str, dict[int, Path]], level: float | None) -> list[str]:
+    """The Markdown cost table of :func:`training_cost` for every run of ``groups``."""
+    lines = [
+        "| agent | seed | env steps | wall-clock (s) | rmse_pos level (m) | env steps to it "
+        "| wall-clock to it (s) | final rmse_pos (m) |",
+        "|:--|--:|--:|--:|--:|--:|--:|--:|",
+    ]
+    for agent, runs in groups.items():
+        for seed, run in sorted(runs.items()):
+            c = training_cost(run, level)
+            to = (
+                ("never", "-")
+                if c["steps_to_level"] is None
+                else (f"{c['steps_to_level']:,}", f"{c['seconds_to_level']:.0f}")
+            )
+            lines.append(
+                f"| {agent} | {seed} | {c['steps']:,} | {c['seconds']:.0f} | {c['level']:.4g} "
+                f"| {to[0]} | {to[1]} | {c['final']:.4g} |"
+            )
+    return lines
 
 
 def seed_band(curves: list[tuple[list[int], list[float]]]):
@@ -90,9 +138,9 @@ def plot_agent(agent: str, runs: dict[int, Path], out_png: Path) -> Path:
     return save_atomic(Path(out_png), lambda tmp: fig.savefig(tmp, format="png", dpi=100))
 
 
-def plot_all(runs_root: Path, out_dir: Path) -> list[Path]:
+def plot_all(runs_root: Path, out_dir: Path, level: float | None = None) -> list[Path]:
     """A PNG per agent for the run folders ``<agent>_s<seed>`` under ``runs_root``; also an
-    index ``out_dir/README.md`` listing them."""
+    index ``out_dir/README.md`` listing them, with the cost table (:func:`cost_lines`)."""
     groups: dict[str, dict[int, Path]] = defaultdict(dict)
     for run in sorted(Path(runs_root).iterdir()):
         match = RUN_NAME.match(run.name)
@@ -101,14 +149,18 @@ def plot_all(runs_root: Path, out_dir: Path) -> list[Path]:
     if not groups:
         raise ValueError(f"no run folders <agent>_s<seed> with a tb/ folder under {runs_root}")
     pngs = [plot_agent(a, runs, Path(out_dir) / f"{a}.png") for a, runs in groups.items()]
+    option = "" if level is None else f" --level {level:g}"
+    what = "the run's step-0 value" if level is None else f"{level:g} m"
     lines = [
         "# Learning curves",
         "",
         f"Made by `python -m wheelchair_gym.training.curves "
-        f"{runs_root} {out_dir}` from the tensorboard logs.",
+        f"{runs_root} {out_dir}{option}` from the tensorboard logs.",
         "",
     ]
     lines += [f"![{p.stem}]({p.name})" for p in pngs]
+    lines += ["", f"Training cost (level: {what}; wall-clock from the step-0 evaluation):", ""]
+    lines += cost_lines(groups, level)
     write_text_atomic(Path(out_dir) / "README.md", "\n".join(lines) + "\n")
     return pngs
 
@@ -117,8 +169,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m wheelchair_gym.training.curves")
     parser.add_argument("runs", help="folder of run folders <agent>_s<seed>")
     parser.add_argument("out", help="folder for the PNGs")
+    parser.add_argument(
+        "--level",
+        type=float,
+        help="the rmse_pos (m) the cost table times each run to (default: its step-0 value)",
+    )
     args = parser.parse_args(argv)
-    for png in plot_all(Path(args.runs), Path(args.out)):
+    for png in plot_all(Path(args.runs), Path(args.out), args.level):
         print(png)
     return 0
 
