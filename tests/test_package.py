@@ -27,10 +27,11 @@ from wheelchair_gym.training.config import config_names
 from wheelchair_gym.training.trainer import _policy_kwargs
 
 REPO = Path(__file__).resolve().parents[1]
-AGENTS = ("ppo", "residual_ppo", "residual_ppo_velocity", "sac")
-REAL_CONFIGS = ("ppo_real", "residual_ppo_real", "residual_ppo_stack_real", "residual_sac_real")
-CONFIGS = (*AGENTS, *REAL_CONFIGS)
-"""The shipped configs: one per shipped agent, and the real-plant ones (no agent shipped)."""
+AGENTS = ("ppo_real", "residual_ppo_real", "residual_ppo_stack_real", "residual_sac_real")
+IDEAL_CONFIGS = ("ppo", "residual_ppo", "residual_ppo_velocity", "sac")
+CONFIGS = (*AGENTS, *IDEAL_CONFIGS)
+"""The shipped configs: one per shipped (real-plant) agent, and the ideal-plant ones of the
+first release's agents (kept in training/agents_ideal, not in the package)."""
 
 
 @pytest.fixture(scope="module")
@@ -150,7 +151,7 @@ def test_readme_loads_a_shipped_agent_as_the_evaluator_does():
     assert names["done"].shape == (1,) and not env.training
     raw = env.get_original_obs()[0]
     single = gym.make(names["meta"]["env_id"], **names["meta"]["env_kwargs"])
-    agent = REPO / "wheelchair_gym" / "agents" / "residual_ppo.zip"
+    agent = REPO / "wheelchair_gym" / "agents" / "residual_ppo_stack_real.zip"
     act = make_actor(resolve_policy(str(agent)), single)
     readme_action, _ = names["model"].predict(env.normalize_obs(raw), deterministic=True)
     np.testing.assert_array_equal(readme_action, act(raw))

@@ -51,7 +51,7 @@ def test_human_render_needs_pybullet_and_rgb_array_gives_the_plan_view():
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype.name == "uint8"
 
 
-AGENT = REPO / "wheelchair_gym" / "agents" / "residual_ppo.zip"
+AGENT = REPO / "wheelchair_gym" / "agents" / "residual_ppo_stack_real.zip"
 
 
 def _video_seconds(path: Path) -> tuple[int, float]:

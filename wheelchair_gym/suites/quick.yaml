@@ -5,7 +5,8 @@ description: >-
   3.5 kg load at the centre and 5 cm to the left; the controllers assume it empty. Per seed: floor
   friction drawn from [0.7, 0.9] and encoder-level noise (0.005 rad/s std) on the measured wheel
   speeds, so that the seeds differ (friction alone does not change a non-slipping run). Plus one
-  wheelchair scenario (100 kg user 15 cm forward), where the pretrained agents are scored too.
+  wheelchair scenario on the real plant (100 kg user 15 cm forward), where the pretrained agents
+  are scored too.
 seeds: [0, 1]
 scenarios:
   - name: ddmr-circle-centre
@@ -43,10 +44,10 @@ scenarios:
   - name: wc-100kg-fwd15cm
     env_id: wheelchair_gym/WheelchairTrack-v0
     description: >-
-      The power wheelchair with a 100 kg user sitting 15 cm forward (the controllers assume
-      75 kg centred), so that the pretrained wheelchair agents appear beside the controllers.
+      The power wheelchair on the real plant (the standard tier's chair: motor drive, latency,
+      encoders, odometry with a position fix, caster friction) with a 100 kg user leaning 15 cm
+      forward (the controllers assume 75 kg centred), where the shipped agents, trained on the
+      real plant, are scored beside the controllers.
     env:
-      plant: ideal
       payload: {mass: 100.0, offset_x: 0.15}
       floor_friction: [0.7, 0.9]
-      sensor_noise: 0.005
