@@ -159,6 +159,9 @@ def test_table_merges_reports_and_pools_training_seeds_into_one_row(tmp_path, ca
     out = capsys.readouterr().out
     assert out.count("| agent | 4 | 1 |") == 3 and out.count("| 2tsm | 2 | 1 |") == 3  # 2tsm once
     assert "| agent | 4 | 1 | 1.5 [" in out  # IQM of 0.5, 1.5, 1.5, 2.5
+    argv[2] = f"{second},{first}"
+    assert main([*argv, "--metrics", "rmse_pos", "--markdown"]) == 0
+    assert capsys.readouterr().out == out  # the same episodes, the same intervals
 
     assert main(["table", "--report", reports, "--group", "x=nothing*"]) == 2
     assert "--group x=nothing* matches no policy" in capsys.readouterr().out

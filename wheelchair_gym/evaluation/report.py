@@ -166,8 +166,9 @@ def merge_reports(reports: Sequence[dict], names: Sequence[str]) -> dict:
 
 def group_policies(report: dict, groups: dict[str, str]) -> dict:
     """The report with every policy matching a glob of ``groups`` (``{label: glob}``) renamed
-    to its label, so that one row pools the runs of one recipe (e.g. its training seeds); a
-    ValueError names a glob that matches no policy."""
+    to its label, so that one row pools the runs of one recipe (e.g. its training seeds), in an
+    order that does not depend on the reports' (so the same episodes give the same intervals);
+    a ValueError names a glob that matches no policy."""
     known = sorted({r["controller"] for r in report["results"]})
     rename = {}
     for label, pattern in groups.items():
@@ -175,10 +176,9 @@ def group_policies(report: dict, groups: dict[str, str]) -> dict:
         if not matched:
             raise ValueError(f"--group {label}={pattern} matches no policy; the report has {known}")
         rename.update(dict.fromkeys(matched, label))
-    results = [
-        {**r, "controller": rename.get(r["controller"], r["controller"])} for r in report["results"]
-    ]
-    return {**report, "results": results}
+    ordered = sorted(report["results"], key=lambda r: (r["scenario"], r["seed"], r["controller"]))
+    results = [{**r, "controller": rename.get(r["controller"], r["controller"])} for r in ordered]
+    return {**report, "results": results}  # a pooled row's order (and so its bootstrap): fixed
 
 
 def results_of(report: dict) -> list[EpisodeResult]:
