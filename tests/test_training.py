@@ -387,7 +387,7 @@ def test_agent_needs_its_vecnormalize_statistics(residual_run, tmp_path):
     stats.write_bytes(b"not a pickle")
     with pytest.raises(ValueError, match=rf"{stats}: not the VecNormalize.*UnpicklingError"):
         check_policy(scenario, spec)
-    shutil.copy(SHIPPED / "ppo_vecnormalize.pkl", stats)  # a torque agent's: 20 observations
+    shutil.copy(SHIPPED / "ppo_real_vecnormalize.pkl", stats)  # a velocity agent's: 20 observations
     with pytest.raises(ValueError, match=r"AssertionError.*\(20,\) != \(22,\)"):
         check_policy(scenario, spec)
     shutil.copy(result.agent.with_name("agent_vecnormalize.pkl"), stats)
