@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wheelchair_gym.evaluation.report import titled_markdown
 from wheelchair_gym.evaluation.statistics import iqm_interval
 from wheelchair_gym.io import save_atomic, write_text_atomic
 
@@ -29,32 +30,35 @@ CURVE_TAGS = ("rollout/ep_rew_mean", "eval/rmse_pos", "eval/iae_w", "eval/tv_tor
 RUN_NAME = re.compile(r"^(?P<agent>.+)_s(?P<seed>\d+)$")
 
 
-def read_scalars(
-    run_dir: Path, wall_time: bool = False
-) -> dict[str, tuple[list[int], list[float]]]:
-    """``tag -> (steps, values)`` of every scalar in the event files under ``run_dir/tb``
-    (a resumed run's files are merged; a step logged twice keeps its last value); with
-    ``wall_time`` the values are the seconds since the epoch at which each was logged."""
+def _events(run_dir: Path) -> dict[str, dict[int, tuple[float, float]]]:
+    """``tag -> {step: (value, wall_time)}`` of every scalar in the event files under
+    ``run_dir/tb`` (a resumed run's files are merged; a step logged twice keeps its last)."""
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    merged: dict[str, dict[int, float]] = defaultdict(dict)
+    merged: dict[str, dict[int, tuple[float, float]]] = defaultdict(dict)
     for events in sorted(Path(run_dir, "tb").rglob("events.out.tfevents.*")):
         acc = EventAccumulator(str(events), size_guidance={"scalars": 0})
         acc.Reload()
         for tag in acc.Tags()["scalars"]:
             for event in acc.Scalars(tag):
-                merged[tag][event.step] = event.wall_time if wall_time else event.value
-    return {tag: (sorted(v), [v[s] for s in sorted(v)]) for tag, v in merged.items()}
+                merged[tag][event.step] = (event.value, event.wall_time)
+    return merged
+
+
+def read_scalars(run_dir: Path) -> dict[str, tuple[list[int], list[float]]]:
+    """``tag -> (steps, values)`` of every scalar logged under ``run_dir/tb``."""
+    return {tag: (sorted(v), [v[s][0] for s in sorted(v)]) for tag, v in _events(run_dir).items()}
 
 
 def training_cost(run: Path, level: float | None = None) -> dict:
     """Env steps and wall-clock of ``run`` in all and until its ``eval/rmse_pos`` first fell
     below ``level`` (default: its step-0 value) at an evaluation after step 0; None where it
     never did. Wall-clock is counted from the step-0 evaluation."""
-    steps, values = read_scalars(run).get("eval/rmse_pos", ([], []))
-    if not steps:
+    logged = _events(run).get("eval/rmse_pos")
+    if not logged:
         raise ValueError(f"{run} logged no eval/rmse_pos; is it a training run folder?")
-    _, times = read_scalars(run, wall_time=True)["eval/rmse_pos"]
+    steps = sorted(logged)
+    values, times = zip(*(logged[s] for s in steps), strict=True)
     goal = values[0] if level is None else level
     reached = next((k for k in range(1, len(steps)) if values[k] < goal), None)
     return {
@@ -67,26 +71,23 @@ def training_cost(run: Path, level: float | None = None) -> dict:
     }
 
 
-def cost_lines(groups: dict[str, dict[int, Path]], level: float | None) -> list[str]:
+def cost_table(groups: dict[str, dict[int, Path]], level: float | None, title: str) -> str:
     """The Markdown cost table of :func:`training_cost` for every run of ``groups``."""
-    lines = [
-        "| agent | seed | env steps | wall-clock (s) | rmse_pos level (m) | env steps to it "
-        "| wall-clock to it (s) | final rmse_pos (m) |",
-        "|:--|--:|--:|--:|--:|--:|--:|--:|",
-    ]
+    head = [
+        "agent", "seed", "env steps", "wall-clock (s)", "rmse_pos level (m)", "env steps to it",
+        "wall-clock to it (s)", "final rmse_pos (m)",
+    ]  # fmt: skip
+    rows = []
     for agent, runs in groups.items():
         for seed, run in sorted(runs.items()):
             c = training_cost(run, level)
-            to = (
-                ("never", "-")
-                if c["steps_to_level"] is None
-                else (f"{c['steps_to_level']:,}", f"{c['seconds_to_level']:.0f}")
-            )
-            lines.append(
-                f"| {agent} | {seed} | {c['steps']:,} | {c['seconds']:.0f} | {c['level']:.4g} "
-                f"| {to[0]} | {to[1]} | {c['final']:.4g} |"
-            )
-    return lines
+            never = c["steps_to_level"] is None
+            rows.append([
+                agent, str(seed), f"{c['steps']:,}", f"{c['seconds']:.0f}", f"{c['level']:.4g}",
+                "never" if never else f"{c['steps_to_level']:,}",
+                "-" if never else f"{c['seconds_to_level']:.0f}", f"{c['final']:.4g}",
+            ])  # fmt: skip
+    return titled_markdown(title, head, rows)
 
 
 def seed_band(curves: list[tuple[list[int], list[float]]]):
@@ -108,12 +109,12 @@ def plot_agent(agent: str, runs: dict[int, Path], out_png: Path) -> Path:
 
     fig = Figure(figsize=(4 * len(CURVE_TAGS), 3.2))  # Agg canvas on save; no pyplot state
     axes = fig.subplots(1, len(CURVE_TAGS))
-    for seed, run in sorted(runs.items()):
-        scalars = read_scalars(run)
+    scalars = {seed: read_scalars(run) for seed, run in sorted(runs.items())}
+    for seed, logged in scalars.items():
         for ax, tag in zip(axes, CURVE_TAGS, strict=True):
-            if tag in scalars:
+            if tag in logged:
                 ax.plot(
-                    *scalars[tag],
+                    *logged[tag],
                     marker="." if tag.startswith("eval") else None,
                     label=f"seed {seed}",
                 )
@@ -125,7 +126,7 @@ def plot_agent(agent: str, runs: dict[int, Path], out_png: Path) -> Path:
         if tag != "rollout/ep_rew_mean":
             ax.set_yscale("log")
     for ax, tag in zip(axes, CURVE_TAGS, strict=True):
-        band = seed_band([read_scalars(run).get(tag, ([], [])) for run in runs.values()])
+        band = seed_band([logged.get(tag, ([], [])) for logged in scalars.values()])
         if tag.startswith("eval") and band is not None:
             steps, mid, low, high = band
             ax.plot(steps, mid, color="black", label="IQM over seeds")
@@ -140,7 +141,7 @@ def plot_agent(agent: str, runs: dict[int, Path], out_png: Path) -> Path:
 
 def plot_all(runs_root: Path, out_dir: Path, level: float | None = None) -> list[Path]:
     """A PNG per agent for the run folders ``<agent>_s<seed>`` under ``runs_root``; also an
-    index ``out_dir/README.md`` listing them, with the cost table (:func:`cost_lines`)."""
+    index ``out_dir/README.md`` listing them, with the cost table (:func:`cost_table`)."""
     groups: dict[str, dict[int, Path]] = defaultdict(dict)
     for run in sorted(Path(runs_root).iterdir()):
         match = RUN_NAME.match(run.name)
@@ -159,8 +160,8 @@ def plot_all(runs_root: Path, out_dir: Path, level: float | None = None) -> list
         "",
     ]
     lines += [f"![{p.stem}]({p.name})" for p in pngs]
-    lines += ["", f"Training cost (level: {what}; wall-clock from the step-0 evaluation):", ""]
-    lines += cost_lines(groups, level)
+    title = f"Training cost (level: {what}; wall-clock from the step-0 evaluation)"
+    lines += ["", cost_table(groups, level, title).rstrip("\n")]
     write_text_atomic(Path(out_dir) / "README.md", "\n".join(lines) + "\n")
     return pngs
 
