@@ -28,8 +28,10 @@ import math
 
 import numba
 import numpy as np
+from numba import types
+from numba.extending import intrinsic
 
-from wheelchair_gym.control.kinematic import wrap_angle
+from wheelchair_gym.control.kinematic import _wrap
 from wheelchair_gym.dynamics.params import RobotParams
 from wheelchair_gym.validation import choice, number, pair, positive, positive_int
 
@@ -108,21 +110,6 @@ def compose(a: np.ndarray, b: np.ndarray, cos_sin: np.ndarray | None = None) -> 
         ],
         -1,
     )
-
-
-def _transform_between(target: np.ndarray, source: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The rigid transform ``T`` with ``compose(T, source) == target``, and ``cos, sin`` of its
-    heading (2, n)."""
-    th = target[:, 2] - source[:, 2]
-    c, s = np.cos(th), np.sin(th)
-    return np.stack(
-        [
-            target[:, 0] - (c * source[:, 0] - s * source[:, 1]),
-            target[:, 1] - (s * source[:, 0] + c * source[:, 1]),
-            th,
-        ],
-        -1,
-    ), np.stack([c, s])
 
 
 # -------------------------------------------------------------------------------- latency
@@ -518,31 +505,72 @@ class PositionFix:
         fix_time (n,))``, the fix and its sample time being the last delivered (valid where
         ``available`` is true for this step's new ones)."""
         true_pose = _shape("true_pose", true_pose, (self.n, 3))
-        t = np.broadcast_to(np.asarray(t, dtype=float), (self.n,))
-        fresh = np.isnan(self._start)
-        self._start[fresh] = t[fresh]
+        t = np.ascontiguousarray(np.broadcast_to(np.asarray(t, dtype=float), (self.n,)))
         tol = SNAP * self.dt
-        due = t - self._start + tol >= self.phase + self._taken * self.period
-        if due.any():
-            rows = np.flatnonzero(due)
-            slot = self._taken[rows] % self.slots
-            z = true_pose[rows].copy()
-            if self._noise.any():
-                z += rng.standard_normal((rows.size, 3)) * self._noise
-            inside = (z[:, 2] >= -np.pi) & (z[:, 2] < np.pi)
-            z[:, 2] = np.where(inside, z[:, 2], wrap_angle(z[:, 2]))
-            self._queue[rows, slot] = z
-            self._stamp[rows, slot] = t[rows]
-            self._taken[rows] += 1
-        head = self._delivered % self.slots
-        stamp = self._stamp[np.arange(self.n), head]
-        available = (self._delivered < self._taken) & (stamp + self.latency <= t + tol)
-        if available.any():
-            rows = np.flatnonzero(available)
-            self.fix[rows] = self._queue[rows, head[rows]]
-            self.fix_time[rows] = stamp[rows]
-            self._delivered[rows] += 1
+        due = np.empty(self.n, dtype=np.bool_)
+        sampled = _fixes_due(t, self._start, self.phase, self._taken, self.period, tol, due)
+        noise = _NO_NOISE
+        if sampled and self._noise.any():
+            noise = rng.standard_normal((sampled, 3))
+        available = np.empty(self.n, dtype=np.bool_)
+        _queue_and_deliver(
+            true_pose, t, due, noise, self._noise, tol, self._queue, self._stamp, self._taken,
+            self._delivered, self.latency, self.fix, self.fix_time, available,
+        )  # fmt: skip
         return available, self.fix.copy(), self.fix_time.copy()
+
+
+_NO_NOISE = np.zeros((0, 3))
+"""The noise draws of a step that samples no fix, or of a noiseless device."""
+
+
+@numba.njit(cache=True)
+def _fixes_due(t, start, phase, taken, period, tol, due):
+    """:class:`PositionFix`'s sample schedule: ``due`` (n,) bool, where a fix is sampled now
+    (a row's first step after a reset starts its clock); returns how many."""
+    count = 0
+    for row in range(t.size):
+        if math.isnan(start[row]):
+            start[row] = t[row]
+        due[row] = t[row] - start[row] + tol >= phase[row] + taken[row] * period
+        count += due[row]
+    return count
+
+
+@numba.njit(cache=True)
+def _queue_and_deliver(
+    true_pose, t, due, noise, scale, tol, queue, stamp, taken, delivered, latency, fix,
+    fix_time, available,
+):  # fmt: skip
+    """:class:`PositionFix`'s queue, one pass over the rows: a due row's true pose plus
+    ``noise`` (standard normal, one row of draws per due row in row order; none for a
+    noiseless device) times ``scale`` enters its queue, heading wrapped; the oldest fix whose
+    latency has passed is delivered into ``fix`` and ``fix_time`` (``available`` (n,) bool)."""
+    slots = stamp.shape[1]
+    drawn = 0
+    for row in range(t.size):
+        if due[row]:
+            slot = taken[row] % slots
+            for c in range(3):
+                z = true_pose[row, c]
+                if noise.shape[0]:
+                    z += noise[drawn, c] * scale[c]
+                queue[row, slot, c] = z
+            drawn += 1
+            heading = queue[row, slot, 2]
+            if not (heading >= -np.pi and heading < np.pi):
+                queue[row, slot, 2] = _wrap(heading)
+            stamp[row, slot] = t[row]
+            taken[row] += 1
+        head = delivered[row] % slots
+        available[row] = delivered[row] < taken[row] and (
+            stamp[row, head] + latency[row] <= t[row] + tol
+        )
+        if available[row]:
+            for c in range(3):
+                fix[row, c] = queue[row, head, c]
+            fix_time[row] = stamp[row, head]
+            delivered[row] += 1
 
 
 # -------------------------------------------------------------------------------- estimator
@@ -631,6 +659,7 @@ class PoseEstimator:
         self.half_track = robot.half_track
         s, hs = positive("sigma", sigma), positive("heading_sigma", heading_sigma)
         self.measurement_cov = np.diag([s * s, s * s, hs * hs])
+        self._r = _upper(self.measurement_cov)
         self.wheel_variance = number("wheel_noise", wheel_noise, 0.0, 1.0) ** 2
         if not (isinstance(initial_sigma, (tuple, list)) and len(initial_sigma) == 2):
             raise ValueError(f"initial_sigma must be a (m, rad) pair, got {initial_sigma!r}")
@@ -686,60 +715,149 @@ class PoseEstimator:
         if self.mode == "odometry":
             self.pose = odo.copy()
             return self.pose.copy()
-        self._predict(odo)
-        self._head = (self._head + 1) % self.slots
-        self._odo[self._head] = odo
-        self._count += 1
-        self._hist[self._head] = self._P
-        if fix is not None:
+        if fix is None:
+            available, z, fix_time = _NO_FIX
+        else:
             if t is None:
                 raise ValueError("t is required with a fix (the times of this step, s)")
-            self._correct(odo, np.broadcast_to(np.asarray(t, dtype=float), (self.n,)), fix)
-        self._last = odo.copy()
-        self.pose = compose(self.correction, odo, self._cos_sin)
+            available, z, fix_time = (np.ascontiguousarray(a, dtype=float) for a in fix)
+            available = available.astype(np.bool_)
+            t = np.ascontiguousarray(np.broadcast_to(np.asarray(t, dtype=float), (self.n,)))
+        if not available.any():  # no row to correct
+            (available, z, fix_time), t = _NO_FIX, _NO_FIX[2]
+        self._head = (self._head + 1) % self.slots
+        self.pose = np.empty((self.n, 3))
+        _filter_step(
+            np.ascontiguousarray(odo), t, available, z, fix_time, self._head, self._last,
+            self._count, self._cos_sin, self._P, self._hist, self._odo, self._fixed,
+            self.correction, self._r, self.half_track, self.wheel_variance, self.dt, self.pose,
+        )  # fmt: skip
         return self.pose.copy()
 
-    def _predict(self, odo: np.ndarray) -> None:
-        """The prediction of the class docstring, one compiled loop over the rows
-        (:func:`_predict_rows`)."""
-        _predict_rows(
-            odo, self._last, self._count, self._cos_sin, self._P, self.half_track,
-            self.wheel_variance,
-        )  # fmt: skip
 
-    def _correct(self, odo: np.ndarray, t: np.ndarray, fix) -> None:
-        available, z, fix_time = fix
-        available = np.asarray(available, dtype=bool)
-        if not available.any():
-            return
-        whole, frac = _periods(np.where(available, t - np.asarray(fix_time), 0.0), self.dt)
-        stored = np.minimum(self._count, self.slots)
-        ok = available & (whole >= 0) & (whole + (frac > 0) <= stored - 1)
-        rows = np.flatnonzero(ok)
-        if not rows.size:
-            return
-        j, f = whole[rows], frac[rows]
-        newer = (self._head - j) % self.slots
-        o_new = self._odo[newer, rows]
-        o_f = o_new + f[:, None] * (self._odo[(newer - 1) % self.slots, rows] - o_new)
-        T, cs = self.correction[rows], self._cos_sin[:, rows]
-        x_f, x_new, now = (compose(T, o, cs) for o in (o_f, o_new, odo[rows]))
-        # Phi = I + u e_3^T, u = (-(y - y_i), x - x_i): the current pose's Jacobian with respect
-        # to the pose at the stored instant i (the first at or after t_f); Phi^-1 is the same
-        # shear with -u.
-        ux, uy = -(now[:, 1] - x_new[:, 1]), now[:, 0] - x_new[:, 0]
-        P = self._P[:, rows]
-        overlap = self._fixed[rows] > self._count[rows] - j
-        P_f = np.where(overlap, _shear(P, -ux, -uy), self._hist[newer, :, rows].T)
-        P_f = _full(P_f.T)
-        nu = np.asarray(z, dtype=float)[rows] - x_f
-        nu[:, 2] = wrap_angle(nu[:, 2])
-        K = P_f @ _full(_inverse(_upper(P_f + self.measurement_cov).T).T)  # P_f S^-1
-        x_plus = x_f + np.einsum("kij,kj->ki", K, nu)
-        self._P[:, rows] = P - _shear(_upper(K @ P_f).T, ux, uy)
-        self._hist[self._head, :, rows] = self._P[:, rows].T
-        self.correction[rows], self._cos_sin[:, rows] = _transform_between(x_plus, o_f)
-        self._fixed[rows] = self._count[rows]
+_NO_FIX = (np.zeros(0, dtype=np.bool_), np.zeros((0, 3)), np.zeros(0))
+"""``available``, ``z``, ``fix_time`` of a step without a fix to correct by."""
+
+
+@numba.njit(cache=True)
+def _filter_step(
+    odo, t, available, z, fix_time, head, last, count, cos_sin, P, hist, odo_hist, fixed,
+    correction, R, half_track, wheel_variance, dt, pose,
+):  # fmt: skip
+    """One step of :class:`PoseEstimator` (its docstring's equations), in place: the
+    prediction (:func:`_predict_rows`), the history slot ``head`` stored, the correction of
+    each row whose fix is ``available`` (:func:`_correct_row`), and the estimate into ``pose``."""
+    _predict_rows(odo, last, count, cos_sin, P, half_track, wheel_variance)
+    for row in range(odo.shape[0]):
+        count[row] += 1
+        for c in range(3):
+            odo_hist[head, row, c] = odo[row, c]
+        for e in range(6):
+            hist[head, e, row] = P[e, row]
+    for row in range(available.size):
+        if available[row]:
+            _correct_row(
+                row, odo, t[row] - fix_time[row], z, head, count, cos_sin, P, hist, odo_hist,
+                fixed, correction, R, dt,
+            )  # fmt: skip
+    for row in range(odo.shape[0]):
+        for c in range(3):
+            last[row, c] = odo[row, c]
+        ct, st = cos_sin[0, row], cos_sin[1, row]
+        T = correction[row]
+        pose[row, 0], pose[row, 1], pose[row, 2] = _compose_row(T, ct, st, odo[row])
+
+
+@numba.njit(cache=True)
+def _compose_row(a, c, s, b):
+    """:func:`compose` of one row: pose ``b`` (3,) in the frame of ``a`` (3,), whose heading
+    has cosine ``c`` and sine ``s``."""
+    return a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2]
+
+
+@numba.njit(cache=True)
+def _correct_row(
+    row, odo, age, z, head, count, cos_sin, P, hist, odo_hist, fixed, correction, R, dt
+):  # fmt: skip
+    """The correction of :class:`PoseEstimator`'s docstring for ``row`` by its fix ``z[row]``
+    sampled ``age`` s ago (ignored when older than the stored history). The two 3 x 3 products
+    accumulate by fused multiply-adds (:func:`_product`) and ``K nu`` in the order
+    ``(K_0 nu_0 + K_2 nu_2) + K_1 nu_1``: as numpy's ``matmul`` and ``einsum`` round them on
+    the build the records were pinned with."""
+    slots = odo_hist.shape[0]
+    s = age / dt
+    whole = np.rint(s)
+    if abs(s - whole) < SNAP:
+        s = whole
+    floor = math.floor(s)
+    j, f = int(floor), s - floor
+    if not (j >= 0 and j + (f > 0) <= min(count[row], slots) - 1):
+        return
+    newer = (head - j) % slots
+    older = (newer - 1) % slots
+    o_new = odo_hist[newer, row]
+    o_f = np.empty(3)
+    for c in range(3):
+        o_f[c] = o_new[c] + f * (odo_hist[older, row, c] - o_new[c])
+    T, ct, st = correction[row], cos_sin[0, row], cos_sin[1, row]
+    x_f = _compose_row(T, ct, st, o_f)
+    x_new = _compose_row(T, ct, st, o_new)
+    now = _compose_row(T, ct, st, odo[row])
+    ux, uy = -(now[1] - x_new[1]), now[0] - x_new[0]
+    Pf = np.empty((6, 1))
+    for e in range(6):
+        Pf[e, 0] = P[e, row]
+    if fixed[row] > count[row] - j:  # another correction since i: carry P back
+        _shear_row(Pf, 0, -ux, -uy)
+    else:
+        for e in range(6):
+            Pf[e, 0] = hist[newer, e, row]
+    S = np.empty(6)
+    for e in range(6):
+        S[e] = Pf[e, 0] + R[e]
+    Pf_full, S_inv = _full_row(Pf[:, 0]), _full_row(_inverse_row(S))
+    K = _product(Pf_full, S_inv)
+    nu = (z[row, 0] - x_f[0], z[row, 1] - x_f[1], _wrap(z[row, 2] - x_f[2]))
+    x_plus = np.empty(3)
+    for c in range(3):
+        x_plus[c] = x_f[c] + ((K[c, 0] * nu[0] + K[c, 2] * nu[2]) + K[c, 1] * nu[1])
+    KP = _product(K, Pf_full)
+    update = np.empty((6, 1))
+    for e in range(6):
+        i, k = _UPPER[e]
+        update[e, 0] = KP[i, k]
+    _shear_row(update, 0, ux, uy)
+    for e in range(6):
+        P[e, row] -= update[e, 0]
+        hist[head, e, row] = P[e, row]
+    th = x_plus[2] - o_f[2]
+    c, s = math.cos(th), math.sin(th)
+    correction[row, 0] = x_plus[0] - (c * o_f[0] - s * o_f[1])
+    correction[row, 1] = x_plus[1] - (s * o_f[0] + c * o_f[1])
+    correction[row, 2] = th
+    cos_sin[0, row], cos_sin[1, row] = c, s
+    fixed[row] = count[row]
+
+
+@numba.njit(cache=True)
+def _product(a, b):
+    """``a @ b`` of two 3 x 3 matrices, entry ``fma(a_i2, b_2j, fma(a_i1, b_1j, a_i0 b_0j))``."""
+    out = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = _fma(a[i, 2], b[2, j], _fma(a[i, 1], b[1, j], a[i, 0] * b[0, j]))
+    return out
+
+
+@intrinsic
+def _fma(typingctx, a, b, c):
+    """``a b + c`` rounded once (LLVM's ``llvm.fma``)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        return builder.fma(*args)
+
+    return sig, codegen
 
 
 @numba.njit(cache=True)
@@ -775,7 +893,8 @@ def _predict_rows(odo, last, count, cos_sin, P, half_track, wheel_variance):
 @numba.njit(cache=True)
 def _shear_row(P, row, ux, uy):
     """Column ``row`` of ``P`` (six entries along axis 0) replaced by ``F P F^T``,
-    ``F = I + [ux, uy, 0]^T e_3^T`` (:func:`_shear`)."""
+    ``F = I + [ux, uy, 0]^T e_3^T`` (a heading error turning into position error over a
+    displacement)."""
     xx, xy, xt, yy, yt, tt = P[0, row], P[1, row], P[2, row], P[3, row], P[4, row], P[5, row]
     P[0, row] = xx + ux * (2 * xt + tt * ux)
     P[1, row] = xy + ux * yt + uy * xt + tt * ux * uy
@@ -802,29 +921,22 @@ def _full(p: np.ndarray) -> np.ndarray:
     return out
 
 
-def _inverse(p: np.ndarray) -> np.ndarray:
-    """The inverse of symmetric positive definite 3 x 3 matrices given as their six entries along
-    axis 0, by cofactors (batched LAPACK is slow for many tiny matrices)."""
-    xx, xy, xt, yy, yt, tt = p
-    cxx, cxy, cxt = yy * tt - yt * yt, xt * yt - xy * tt, xy * yt - xt * yy
-    det = xx * cxx + xy * cxy + xt * cxt
-    inv = np.stack([cxx, cxy, cxt, xx * tt - xt * xt, xy * xt - xx * yt, xx * yy - xy * xy])
-    return inv / det
-
-
-def _shear(p: np.ndarray, ux: np.ndarray, uy: np.ndarray) -> np.ndarray:
-    """``F P F^T`` for ``F = I + [ux, uy, 0]^T e_3^T`` (a heading error turning into position
-    error over a displacement), ``P`` as its six entries along axis 0 (a new array;
-    :func:`_shear_row` per column)."""
-    out = np.array(p, dtype=float)
-    _shear_columns(
-        out, *(np.ascontiguousarray(np.broadcast_to(u, out.shape[1:])) for u in (ux, uy))
-    )
+@numba.njit(cache=True)
+def _full_row(p):
+    """The six entries ``p`` (6,) -> the symmetric 3 x 3 matrix."""
+    out = np.empty((3, 3))
+    for e in range(6):
+        i, k = _UPPER[e]
+        out[i, k] = out[k, i] = p[e]
     return out
 
 
 @numba.njit(cache=True)
-def _shear_columns(P, ux, uy):
-    """Every column of ``P`` through :func:`_shear_row`, in place."""
-    for row in range(P.shape[1]):
-        _shear_row(P, row, ux[row], uy[row])
+def _inverse_row(p):
+    """The inverse of a symmetric positive definite 3 x 3 matrix given as its six entries
+    (6,), by cofactors."""
+    xx, xy, xt, yy, yt, tt = p[0], p[1], p[2], p[3], p[4], p[5]
+    cxx, cxy, cxt = yy * tt - yt * yt, xt * yt - xy * tt, xy * yt - xt * yy
+    det = xx * cxx + xy * cxy + xt * cxt
+    inv = np.array([cxx, cxy, cxt, xx * tt - xt * xt, xy * xt - xx * yt, xx * yy - xy * xy])
+    return inv / det
