@@ -374,10 +374,15 @@ def _rates(
 
 
 @numba.njit(cache=True)
-def _rk4(state, t, dt, substeps, *args):
+def _rk4(
+    state, t, dt, substeps, force, held, spare, times, sine, m11, m12, m22, first_moment, radius,
+    half_track, per_wheel, rolling,
+):  # fmt: skip
     """``substeps`` classical RK4 steps of every robot's state (N, 5) in place, from time ``t``
     (the stages in the order and association of the textbook formula, so that it rounds as the
-    array expression ``x + dt/6 (k1 + 2 (k2 + k3) + k4)`` does)."""
+    array expression ``x + dt/6 (k1 + 2 (k2 + k3) + k4)`` does); the rest as :func:`_rates`
+    takes it. The arguments are passed one by one, not as a tuple: numba pays ~0.2 us per call
+    for a mixed tuple of arrays."""
     n = state.shape[0]
     k1 = np.empty((n, STATE_SIZE))
     k2 = np.empty((n, STATE_SIZE))
@@ -387,19 +392,31 @@ def _rk4(state, t, dt, substeps, *args):
     half, sixth = 0.5 * dt, dt / 6.0
     for j in range(substeps):
         tj = t + j * dt if j else t
-        _rates(state, k1, tj, *args)
+        _rates(
+            state, k1, tj, force, held, spare, times, sine, m11, m12, m22, first_moment, radius,
+            half_track, per_wheel, rolling,
+        )  # fmt: skip
         for row in range(n):
             for c in range(STATE_SIZE):
                 s[row, c] = state[row, c] + half * k1[row, c]
-        _rates(s, k2, tj + 0.5 * dt, *args)
+        _rates(
+            s, k2, tj + 0.5 * dt, force, held, spare, times, sine, m11, m12, m22, first_moment,
+            radius, half_track, per_wheel, rolling,
+        )  # fmt: skip
         for row in range(n):
             for c in range(STATE_SIZE):
                 s[row, c] = state[row, c] + half * k2[row, c]
-        _rates(s, k3, tj + 0.5 * dt, *args)
+        _rates(
+            s, k3, tj + 0.5 * dt, force, held, spare, times, sine, m11, m12, m22, first_moment,
+            radius, half_track, per_wheel, rolling,
+        )  # fmt: skip
         for row in range(n):
             for c in range(STATE_SIZE):
                 s[row, c] = state[row, c] + dt * k3[row, c]
-        _rates(s, k4, tj + dt, *args)
+        _rates(
+            s, k4, tj + dt, force, held, spare, times, sine, m11, m12, m22, first_moment, radius,
+            half_track, per_wheel, rolling,
+        )  # fmt: skip
         for row in range(n):
             for c in range(STATE_SIZE):
                 state[row, c] = state[row, c] + sixth * (

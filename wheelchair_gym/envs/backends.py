@@ -231,6 +231,11 @@ def _drive_substeps(
     ``wheel_angles`` and the drive's and casters' state advance in place; ``delivered`` gets the
     drive's summed torque, ``wheel`` the last substep's, ``held`` the last held force. False
     (at the substep reached) when the drive got a non-finite input."""
+    # unpacked once: a call with a mixed tuple of arrays spread into it costs ~0.2 us (_rk4)
+    i_s, vb_s, delta, gear, flank, impact, fresh, decay, rb, sag, fc, bv = drive[:12]
+    play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm = drive[12:]
+    phi, y, x_s, d, c_torque, c_damping = casters
+    spare, times, sine, m11, m12, m22, first_moment, p_radius, p_track, per_wheel, rolling = plant
     n = state.shape[0]
     speeds = np.empty((n, 2))
     after = np.empty((n, 2))
@@ -239,15 +244,21 @@ def _drive_substeps(
     _wheel_speeds(state[:, 3:5], radius, half_track, speeds)
     delivered[:] = 0.0
     for j in range(substeps):
-        if not _drive_step(torque, speeds, wheel, *drive):
+        if not _drive_step(
+            torque, speeds, wheel, i_s, vb_s, delta, gear, flank, impact, fresh, decay, rb, sag,
+            fc, bv, play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm,
+        ):  # fmt: skip
             return False
         if casters_on:
-            _caster_step(state[:, 3], state[:, 4], h, caster, *casters)
+            _caster_step(state[:, 3], state[:, 4], h, caster, phi, y, x_s, d, c_torque, c_damping)
             for row in range(n):
                 held[row, 0] = push[row, 0] + caster[row, 0]
                 held[row, 1] = push[row, 1] + caster[row, 1]
         _generalised_force(wheel, radius, half_track, force)
-        _rk4(state, j * h, h, 1, force, held, *plant)
+        _rk4(
+            state, j * h, h, 1, force, held, spare, times, sine, m11, m12, m22, first_moment,
+            p_radius, p_track, per_wheel, rolling,
+        )  # fmt: skip
         _wheel_speeds(state[:, 3:5], radius, half_track, after)
         for row in range(n):
             for c in range(2):
