@@ -25,6 +25,7 @@ the same number as the PyBullet one.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from wheelchair_gym.dynamics.params import GRAVITY, AntiTip, Payload, RobotParams
@@ -56,50 +57,86 @@ def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 def _force_angles_one(cog, pts, force, moment) -> np.ndarray:
-    """:func:`force_angles` of one robot in plain float arithmetic: for the 3-4 edges of a
-    wheeled robot ~5x faster than the batched numpy path, which matters at the step rate."""
-    cx, cy, cz = cog
-    fx, fy, fz = force
-    mx, my, mz = moment if moment is not None else (0.0, 0.0, 0.0)
+    """:func:`force_angles` of one robot: a compiled pass over the 3-6 edges of a wheeled robot
+    (:func:`_edge_cosines`), numpy's ``arccos`` of the angles' cosines (the batched path's, so
+    both agree bit for bit) and their signs and order (:func:`_signed_angles`)."""
     n = len(pts)
+    cos, side, flip = np.empty(n), np.empty(n), np.zeros(1, dtype=np.bool_)
+    with_moment = moment is not None
+    if not _edge_cosines(
+        cog, pts, force, moment if with_moment else cog, with_moment, 0.5, cos, side, flip
+    ):
+        raise ValueError("two consecutive support points coincide")
+    out = np.empty(n)
+    _signed_angles(np.arccos(cos), side, flip[0], out)
+    return out
+
+
+@numba.njit(cache=True)
+def _edge_cosines(cog, pts, force, moment, with_moment, half, cos, side, flip):
+    """For every edge ``i`` of the support polygon ``pts`` (n, 3), ordered counter-clockwise as
+    seen from ``cog`` (``flip[0]``: the given order was reversed), the cosine of the angle
+    between ``f_i`` and ``l_i`` clipped to [-1, 1] (NaN where either vanishes: angle 0) and
+    ``side``, ``(f_i x l_i) . a_i``, whose sign is ``-sigma_i``. False if two consecutive points
+    coincide. ``half`` is 0.5, an argument so that ``x ** half`` is libm's ``pow`` as in the
+    plain-float form this replaced (a literal 0.5 compiles to ``sqrt``, which rounds apart from
+    it for ~0.1 % of arguments)."""
+    cx, cy, cz = cog[0], cog[1], cog[2]
+    fx, fy, fz = force[0], force[1], force[2]
+    mx, my, mz = moment[0], moment[1], moment[2]
+    n = pts.shape[0]
     nx = ny = nz = 0.0
     for i in range(n):
-        (px, py, pz), (qx, qy, qz) = pts[i], pts[(i + 1) % n]
+        j = (i + 1) % n
+        px, py, pz, qx, qy, qz = pts[i, 0], pts[i, 1], pts[i, 2], pts[j, 0], pts[j, 1], pts[j, 2]
         nx += py * qz - pz * qy
         ny += pz * qx - px * qz
         nz += px * qy - py * qx
-    mean = [sum(pt[k] for pt in pts) / n for k in range(3)]
-    flip = nx * (cx - mean[0]) + ny * (cy - mean[1]) + nz * (cz - mean[2]) < 0
-    if flip:
-        pts = pts[::-1]
-    out = np.empty(n)
+    mean = np.zeros(3)
+    for k in range(3):
+        for i in range(n):
+            mean[k] += pts[i, k]
+        mean[k] /= n
+    flip[0] = nx * (cx - mean[0]) + ny * (cy - mean[1]) + nz * (cz - mean[2]) < 0
     for i in range(n):
-        (px, py, pz), (qx, qy, qz) = pts[i], pts[(i + 1) % n]
+        i0, i1 = (n - 1 - i, (2 * n - 2 - i) % n) if flip[0] else (i, (i + 1) % n)
+        px, py, pz, qx, qy, qz = (
+            pts[i0, 0], pts[i0, 1], pts[i0, 2], pts[i1, 0], pts[i1, 1], pts[i1, 2]
+        )  # fmt: skip
         ax, ay, az = qx - px, qy - py, qz - pz
-        norm = (ax * ax + ay * ay + az * az) ** 0.5
+        norm = (ax * ax + ay * ay + az * az) ** half
         if norm < 1e-12:
-            raise ValueError("two consecutive support points coincide")
+            return False
         ax, ay, az = ax / norm, ay / norm, az / norm
         dx, dy, dz = qx - cx, qy - cy, qz - cz
         t = dx * ax + dy * ay + dz * az
         lx, ly, lz = dx - t * ax, dy - t * ay, dz - t * az
         t = fx * ax + fy * ay + fz * az
         gx, gy, gz = fx - t * ax, fy - t * ay, fz - t * az
-        ll = (lx * lx + ly * ly + lz * lz) ** 0.5
-        if moment is not None and ll > 1e-12:
+        ll = (lx * lx + ly * ly + lz * lz) ** half
+        if with_moment and ll > 1e-12:
             t = (mx * ax + my * ay + mz * az) / (ll * ll)
             gx += t * (ly * az - lz * ay)
             gy += t * (lz * ax - lx * az)
             gz += t * (lx * ay - ly * ax)
-        gg = (gx * gx + gy * gy + gz * gz) ** 0.5
+        gg = (gx * gx + gy * gy + gz * gz) ** half
         if ll <= 1e-12 or gg <= 1e-12:
-            out[i] = 0.0
+            cos[i] = np.nan
             continue
-        cos = (gx * lx + gy * ly + gz * lz) / (ll * gg)
-        angle = float(np.arccos(max(-1.0, min(1.0, cos))))
-        side = (gy * lz - gz * ly) * ax + (gz * lx - gx * lz) * ay + (gx * ly - gy * lx) * az
-        out[i] = angle if side < 0 else -angle
-    return out[(n - 2 - np.arange(n)) % n] if flip else out
+        c = (gx * lx + gy * ly + gz * lz) / (ll * gg)
+        cos[i] = max(-1.0, min(1.0, c))
+        side[i] = (gy * lz - gz * ly) * ax + (gz * lx - gx * lz) * ay + (gx * ly - gy * lx) * az
+    return True
+
+
+@numba.njit(cache=True)
+def _signed_angles(angle, side, flip, out):
+    """``theta_i = sigma_i angle_i`` (0 where ``angle`` is NaN) into ``out``, in the caller's
+    edge order (reversed edge ``k`` is the caller's ``n - 2 - k``)."""
+    n = angle.size
+    for i in range(n):
+        theta = 0.0 if np.isnan(angle[i]) else (angle[i] if side[i] < 0 else -angle[i])
+        out[(n - 2 - i) % n if flip else i] = theta
 
 
 def force_angles(
@@ -126,8 +163,8 @@ def force_angles(
     f = np.asarray(net_force, dtype=float)
     pts = _as_points(support_points, batch)
     if single and f.shape == (3,):
-        moment = None if net_moment is None else np.asarray(net_moment, dtype=float).tolist()
-        return _force_angles_one(c[0].tolist(), pts[0].tolist(), f.tolist(), moment)
+        moment = None if net_moment is None else np.asarray(net_moment, dtype=float)
+        return _force_angles_one(c[0], np.ascontiguousarray(pts[0]), f, moment)
     f = np.broadcast_to(f, (batch, 3))
     ring = (np.arange(pts.shape[1]) + 1) % pts.shape[1]
     nxt = pts[:, ring]
