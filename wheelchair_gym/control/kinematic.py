@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from wheelchair_gym.arrays import columns
 from wheelchair_gym.trajectories import ReferenceSample
 from wheelchair_gym.validation import positive
 
@@ -81,9 +82,7 @@ class ThesisPLaw(KinematicController):
         derr = dc * (bearing_err - heading_err) + c * dbearing + (1 - c) * dheading
         v_cmd = self.kv * de
         w_cmd = self.kw * err
-        return VelocityCommand(
-            qd=np.stack([v_cmd, w_cmd], -1), qdd=np.stack([self.kv * dde, self.kw * derr], -1)
-        )
+        return VelocityCommand(qd=columns(v_cmd, w_cmd), qdd=columns(self.kv * dde, self.kw * derr))
 
 
 class KanayamaLaw(KinematicController):

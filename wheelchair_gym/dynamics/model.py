@@ -130,8 +130,16 @@ class DDMRModel:
         """``kernel(x, *coefficients, out)`` over the rows of ``x`` (k, 2) and of the model,
         one of them broadcast over the other's (a one-row model and k robots, or the reverse):
         compiled loops, since numpy's per-call cost dominates these 2-column formulas."""
-        x = np.atleast_2d(np.asarray(x, dtype=float))
-        out = np.empty(np.broadcast_shapes(x.shape, (self.n, 2)))
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 1:
+            x = x[None]
+        rows = x.shape[0] if x.ndim == 2 else -1
+        if rows < 0 or x.shape[1] != 2 or (rows != self.n and 1 not in (rows, self.n)):
+            raise ValueError(
+                f"expected (k, 2) rows for a model of {self.n} robots (k = {self.n} or 1), "
+                f"got shape {x.shape}"
+            )
+        out = np.empty((max(rows, self.n), 2))
         kernel(x, *coefficients, out)
         return out
 

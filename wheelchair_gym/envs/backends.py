@@ -15,6 +15,7 @@ from typing import Protocol
 import numba
 import numpy as np
 
+from wheelchair_gym.arrays import columns
 from wheelchair_gym.dynamics.casters import CasterDrag, _caster_step
 from wheelchair_gym.dynamics.drive import MotorDrive, _drive_step
 from wheelchair_gym.dynamics.model import (
@@ -153,7 +154,7 @@ class AnalyticBackend:
         c, s = np.cos(th), np.sin(th)
         fx = c * push[:, 0] + s * push[:, 1]
         fy = -s * push[:, 0] + c * push[:, 1]
-        self._push = np.stack([fx, self.cog[:, 0] * fy - self.cog[:, 1] * fx], -1)
+        self._push = columns(fx, self.cog[:, 0] * fy - self.cog[:, 1] * fx)
         self._held = self._push
         plant, h, t_end = self.plant, self.h, self.substeps * self.h
         if self.drive is None:
@@ -188,7 +189,7 @@ class AnalyticBackend:
         ax = dv - b * dw - w * w * a
         ay = a * dw + w * v - w * w * b
         mass = self.model.normal_load / GRAVITY
-        force = mass[:, None] * np.stack([-ax, -ay, np.full_like(ax, -GRAVITY)], -1)
+        force = mass[:, None] * columns(-ax, -ay, np.full_like(ax, -GRAVITY))
         margin = self._margin(force)
         return PlantState(
             pose=self.state[:, :3].copy(),

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 import numba
 import numpy as np
 
+from wheelchair_gym.arrays import columns
 from wheelchair_gym.control.factory import make_controller, switching_gains
 from wheelchair_gym.control.kinematic import _wrap
 from wheelchair_gym.dynamics.params import Payload
@@ -316,7 +317,7 @@ class TrackingCore:
         return {
             "t": self.t,
             "pose": truth.pose,
-            "reference_pose": np.stack([ref.x, ref.y, ref.theta], -1),
+            "reference_pose": columns(ref.x, ref.y, ref.theta),
             "velocity": truth.qd,
             "wheel_speed": truth.wheel_speeds,
         }

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wheelchair_gym.arrays import columns
 from wheelchair_gym.control.kinematic import KanayamaLaw, VelocityCommand, wrap_angle
 from wheelchair_gym.dynamics.params import RobotParams
 from wheelchair_gym.dynamics.uncertainty import Envelope
@@ -209,7 +210,7 @@ class Sensors(Stage):
             wheel_speeds = wheel_speeds + rng.normal(0.0, self.noise, wheel_speeds.shape)
         R, L = self.radius, self.half_track
         right, left = wheel_speeds[:, 0], wheel_speeds[:, 1]
-        return np.stack([R * (right + left) / 2, R * (right - left) / (2 * L)], -1)
+        return columns(R * (right + left) / 2, R * (right - left) / (2 * L))
 
 
 class Estimator(Stage):
@@ -315,7 +316,7 @@ class RealSensing(Stage):
             odometry = self.odometry.step(self.encoders.delta, w * self.dt)
         fix = self.fix.step(true_pose, t, rng) if self.fusing else None
         pose = self.estimator.step(odometry, t, fix, true_pose)
-        return pose, np.stack([v, w], -1)
+        return pose, columns(v, w)
 
 
 class TipDetector(Stage):

@@ -53,7 +53,7 @@ def _first(value: np.ndarray):
     itself for an object array, e.g. ``termination_reason``)."""
     if value.ndim > 1:
         return value[0].copy()
-    return value[0] if value.dtype == object else value[0].item()
+    return value[0] if value.dtype == object else value.item(0)
 
 
 def _spaces(core: TrackingCore) -> tuple[spaces.Box, spaces.Box]:
