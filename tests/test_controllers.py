@@ -57,7 +57,8 @@ def test_2tsm_switching_integral_does_not_wind_up():
         tau = ctrl(zero, np.array([[0.5, 0.0]]), zero)
     assert np.allclose(tau, LAB_DDMR.params.torque_limit)
     # The switching integral was clamped to what the limit leaves, not integrated for 5 s.
-    u_eq = ctrl.computed_torque(zero, zero)  # bounded part of the law at rest
+    model = ctrl.model  # the bounded part of the law at rest: C^-1 (M 0 - V(0))
+    u_eq = model.wheel_torque(model.multiply(zero) - model.coriolis(zero))
     assert np.all(
         np.abs(ctrl.switching_torque) <= 2 * LAB_DDMR.params.torque_limit + np.abs(u_eq) + 1e-9
     )

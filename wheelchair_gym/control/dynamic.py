@@ -18,10 +18,11 @@ from __future__ import annotations
 import abc
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
-from wheelchair_gym.control.surfaces import sat, spow
-from wheelchair_gym.dynamics.model import DDMRModel
+from wheelchair_gym.control.surfaces import spow
+from wheelchair_gym.dynamics.model import DDMRModel, _coriolis, _multiply, _wheel_torque
 from wheelchair_gym.dynamics.params import RigidBody
 
 
@@ -50,12 +51,27 @@ class AccelerationEstimator:
         self._fresh[mask] = True
 
     def __call__(self, qd: np.ndarray) -> np.ndarray:
-        raw = (qd - self._prev) / self.dt
-        raw[self._fresh] = 0.0
-        self._estimate = self._estimate + self._alpha * (raw - self._estimate)
-        self._prev = qd.copy()
-        self._fresh[:] = False
-        return self._estimate
+        qd = np.ascontiguousarray(qd, dtype=float)
+        if qd.shape != self._prev.shape:
+            raise ValueError(f"qd must have shape {self._prev.shape}, got {qd.shape}")
+        estimate = np.empty_like(qd)
+        _estimate_acceleration(
+            qd, self._prev, self._estimate, self._fresh, self.dt, self._alpha, estimate
+        )
+        self._estimate = estimate
+        return estimate
+
+
+@numba.njit(cache=True)
+def _estimate_acceleration(qd, prev, last, fresh, dt, alpha, estimate):
+    """:class:`AccelerationEstimator`'s step for every row: ``raw = (q' - q'_prev) / dt`` (0 in
+    a row's first step), ``estimate = last + alpha (raw - last)``; ``prev`` becomes ``q'``."""
+    for row in range(qd.shape[0]):
+        for c in range(2):
+            raw = 0.0 if fresh[row] else (qd[row, c] - prev[row, c]) / dt
+            estimate[row, c] = last[row, c] + alpha * (raw - last[row, c])
+            prev[row, c] = qd[row, c]
+        fresh[row] = False
 
 
 class DynamicController(abc.ABC):
@@ -93,14 +109,6 @@ class DynamicController(abc.ABC):
     @abc.abstractmethod
     def __call__(self, qd: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray) -> np.ndarray:
         """Wheel torques (n, 2) for measured ``qd`` and the reference ``qd_ref``, ``qdd_ref``."""
-
-    def computed_torque(self, qd: np.ndarray, accel: np.ndarray) -> np.ndarray:
-        """``C^-1 M (-M^-1 V(q') + accel)``: torques that give ``accel`` on the nominal model."""
-        return self.model.wheel_torque(self.model.multiply(accel) - self.model.coriolis(qd))
-
-    def mass_scaled_torque(self, x: np.ndarray) -> np.ndarray:
-        """``C^-1 M x``."""
-        return self.model.wheel_torque(self.model.multiply(x))
 
     def clip(self, torque: np.ndarray) -> np.ndarray:
         return np.clip(torque, -self.torque_limit, self.torque_limit)
@@ -144,26 +152,69 @@ class SlidingModeController(DynamicController):
     ) -> tuple[np.ndarray, np.ndarray]:
         """Return (psi, s) for ``e``, ``e'``."""
 
-    def switching(self, s: np.ndarray) -> np.ndarray:
-        if self.boundary_layer is None:
-            return np.sign(s)
-        return sat(s / self.boundary_layer)
-
     def __call__(self, qd: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray) -> np.ndarray:
         derror = qd - qd_ref
         psi, s = self.law(self.error_integral, derror, qd, qdd_ref)
         self.surface = s
-        u_eq = self.computed_torque(qd, qdd_ref - psi)
-        push = -self.mass_scaled_torque(self.switching_gain * self.switching(s))
-        if self.integral_switching:
-            # du_n/dt = push, clamped so that u_eq + u_n stays within the limit (no wind-up).
-            u_n = self.switching_torque + self.dt * push
-            u_n = np.clip(u_n, -self.torque_limit - u_eq, self.torque_limit - u_eq)
-        else:
-            u_n = push
-        self.switching_torque = u_n
-        self.error_integral = self.error_integral + self.dt * derror
-        return self.clip(u_eq + u_n)
+        n = max(len(qd), self.model.n)
+        torque, u_n, integral = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+        mdl = self.model
+        _sliding_mode_torque(
+            *(np.ascontiguousarray(a, dtype=float) for a in (qd, qdd_ref, psi, s, derror)),
+            self.switching_gain, 0.0 if self.boundary_layer is None else self.boundary_layer,
+            self.integral_switching, self.switching_torque, self.error_integral, self.dt,
+            self.torque_limit, mdl.m11, mdl.m12, mdl.m22, mdl.first_moment, mdl.wheel_radius,
+            mdl.half_track, torque, u_n, integral,
+        )  # fmt: skip
+        self.switching_torque, self.error_integral = u_n, integral
+        return torque
+
+
+@numba.njit(cache=True)
+def _sliding_mode_torque(
+    qd, qdd_ref, psi, s, derror, gain, boundary, integral_switching, switching, integral, dt,
+    limit, m11, m12, m22, first_moment, radius, half_track, torque, u_n, new_integral,
+):  # fmt: skip
+    """The module docstring's ``u = u_eq + u_n`` for every row, given ``psi`` and ``s``:
+    ``u_eq = C^-1 (M (q''_r - psi) - V(q'))``, the push ``-C^-1 M K phi(s)`` (``phi = sign``, or
+    ``sat(s / boundary)`` for ``boundary > 0``), ``u_n`` the push or, with
+    ``integral_switching``, ``switching + dt push`` clamped so that ``u_eq + u_n`` stays within
+    the limit; the clipped ``torque``, ``u_n`` and the error integral ``integral + dt e'``."""
+    n = torque.shape[0]
+    accel, force, u_eq, push = (
+        np.empty((n, 2)),
+        np.empty((n, 2)),
+        np.empty((n, 2)),
+        np.empty((n, 2)),
+    )
+    coriolis, phi = np.empty((n, 2)), np.empty((n, 2))
+    for row in range(n):
+        i = min(row, qdd_ref.shape[0] - 1)
+        for c in range(2):
+            accel[row, c] = qdd_ref[i, c] - psi[min(row, psi.shape[0] - 1), c]
+    _multiply(accel, m11, m12, m22, force)
+    _coriolis(qd, first_moment, coriolis)
+    for row in range(n):
+        for c in range(2):
+            force[row, c] = force[row, c] - coriolis[row, c]
+    _wheel_torque(force, radius, half_track, u_eq)
+    for row in range(n):
+        for c in range(2):
+            x = s[min(row, s.shape[0] - 1), c]
+            x = np.sign(x) if boundary == 0.0 else min(max(x / boundary, -1.0), 1.0)
+            phi[row, c] = gain[c] * x
+    _multiply(phi, m11, m12, m22, force)
+    _wheel_torque(force, radius, half_track, push)
+    for row in range(n):
+        for c in range(2):
+            p = -push[row, c]
+            if integral_switching:
+                p = switching[min(row, switching.shape[0] - 1), c] + dt * p
+                p = min(max(p, -limit - u_eq[row, c]), limit - u_eq[row, c])
+            u_n[row, c] = p
+            torque[row, c] = min(max(u_eq[row, c] + p, -limit), limit)
+            e = min(row, integral.shape[0] - 1)
+            new_integral[row, c] = integral[e, c] + dt * derror[min(row, derror.shape[0] - 1), c]
 
 
 class LSMController(SlidingModeController):
