@@ -9,13 +9,13 @@ the sensors and the metrics read.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from typing import Protocol
 
 import numba
 import numpy as np
 
-from wheelchair_gym.arrays import columns
 from wheelchair_gym.dynamics.casters import CasterDrag, _caster_step
 from wheelchair_gym.dynamics.drive import MotorDrive, _drive_step
 from wheelchair_gym.dynamics.model import (
@@ -23,6 +23,7 @@ from wheelchair_gym.dynamics.model import (
     DDMRModel,
     SinusoidalDisturbance,
     _generalised_force,
+    _rates,
     _rk4,
     _wheel_speeds,
     initial_state,
@@ -150,11 +151,8 @@ class AnalyticBackend:
             )
 
     def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
-        th = self.state[:, 2]
-        c, s = np.cos(th), np.sin(th)
-        fx = c * push[:, 0] + s * push[:, 1]
-        fy = -s * push[:, 0] + c * push[:, 1]
-        self._push = columns(fx, self.cog[:, 0] * fy - self.cog[:, 1] * fx)
+        self._push = np.empty((self.n, 2))
+        _body_push(self.state, np.ascontiguousarray(push, dtype=float), self.cog, self._push)
         self._held = self._push
         plant, h, t_end = self.plant, self.h, self.substeps * self.h
         if self.drive is None:
@@ -173,23 +171,16 @@ class AnalyticBackend:
             self.state, np.ascontiguousarray(torque, dtype=float), self._push, h, self.substeps,
             self.wheel_angles, delivered, self._held, wheel, self.drive.kernel_args(h),
             self.casters is not None, casters, plant.kernel_args(t), mdl.wheel_radius,
-            mdl.half_track,
+            mdl.half_track, self._qdd,
         )  # fmt: skip
         if not ok:
             raise ValueError(f"the motor drive got a non-finite torque command {torque!r}")
         self.wheel_torque = delivered / self.substeps
-        self._qdd = plant.acceleration(self.state, wheel, t_end, self._held, t)
 
     def true_state(self) -> PlantState:
         qd = self.state[:, 3:5].copy()
-        v, w = qd[:, 0], qd[:, 1]
-        dv, dw = self._qdd[:, 0], self._qdd[:, 1]
-        a, b = self.cog[:, 0], self.cog[:, 1]
-        # CoG acceleration in the body frame (rigid body in plane motion about P).
-        ax = dv - b * dw - w * w * a
-        ay = a * dw + w * v - w * w * b
-        mass = self.model.normal_load / GRAVITY
-        force = mass[:, None] * columns(-ax, -ay, np.full_like(ax, -GRAVITY))
+        force = np.empty((self.n, 3))
+        _net_force(qd, self._qdd, self.cog, self.model.normal_load, GRAVITY, force)
         margin = self._margin(force)
         return PlantState(
             pose=self.state[:, :3].copy(),
@@ -224,14 +215,15 @@ _NO_CASTERS = (np.zeros((0, 0)), np.zeros(0), 0.0, 1.0, np.zeros(0), np.zeros(0)
 @numba.njit(cache=True)
 def _drive_substeps(
     state, torque, push, h, substeps, wheel_angles, delivered, held, wheel, drive, casters_on,
-    casters, plant, radius, half_track,
+    casters, plant, radius, half_track, qdd,
 ):  # fmt: skip
     """One control step of the real plant's substeps, compiled: per substep the motor drive at
     the substep's wheel speeds, the casters' force held with the push over it, one RK4 step
     (docs/equations.md §4, §8, §12), the wheel angles by the trapezoid rule. ``state``,
     ``wheel_angles`` and the drive's and casters' state advance in place; ``delivered`` gets the
     drive's summed torque, ``wheel`` the last substep's, ``held`` the last held force. False
-    (at the substep reached) when the drive got a non-finite input."""
+    (at the substep reached) when the drive got a non-finite input. ``qdd`` gets ``q''`` at the
+    end state under the last substep's forces (what the stability margin reads)."""
     # unpacked once: a call with a mixed tuple of arrays spread into it costs ~0.2 us (_rk4)
     i_s, vb_s, delta, gear, flank, impact, fresh, decay, rb, sag, fc, bv = drive[:12]
     play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm = drive[12:]
@@ -266,4 +258,37 @@ def _drive_substeps(
                 wheel_angles[row, c] += 0.5 * h * (speeds[row, c] + after[row, c])
                 speeds[row, c] = after[row, c]
                 delivered[row, c] += wheel[row, c]
+    rates = np.empty((n, 5))
+    _rates(
+        state, rates, substeps * h, force, held, spare, times, sine, m11, m12, m22, first_moment,
+        p_radius, p_track, per_wheel, rolling,
+    )  # fmt: skip
+    for row in range(n):
+        qdd[row, 0], qdd[row, 1] = rates[row, 3], rates[row, 4]
     return True
+
+
+@numba.njit(cache=True)
+def _body_push(state, push, cog, out):
+    """The world-frame horizontal push (n, 2) on each CoG as the generalised force
+    ``[f . heading, b_x f_y' - b_y f_x']`` (body frame ``f'``; the class docstring)."""
+    for row in range(state.shape[0]):
+        c, s = math.cos(state[row, 2]), math.sin(state[row, 2])
+        fx = c * push[row, 0] + s * push[row, 1]
+        fy = -s * push[row, 0] + c * push[row, 1]
+        out[row, 0] = fx
+        out[row, 1] = cog[row, 0] * fy - cog[row, 1] * fx
+
+
+@numba.njit(cache=True)
+def _net_force(qd, qdd, cog, normal_load, gravity, out):
+    """``f_r = m (g - a)`` (n, 3) in the body frame, ``a`` the CoG's acceleration of a rigid
+    body in plane motion about the axle midpoint: ``a_x = v' - b w' - w^2 a``,
+    ``a_y = a w' + w v - w^2 b`` (CoG at ``(a, b)``)."""
+    for row in range(qd.shape[0]):
+        v, w, dv, dw = qd[row, 0], qd[row, 1], qdd[row, 0], qdd[row, 1]
+        a, b = cog[row, 0], cog[row, 1]
+        mass = normal_load[row] / gravity
+        out[row, 0] = mass * -(dv - b * dw - w * w * a)
+        out[row, 1] = mass * -(a * dw + w * v - w * w * b)
+        out[row, 2] = mass * -gravity
