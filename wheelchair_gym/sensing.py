@@ -90,6 +90,16 @@ def _periods(delay: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     return j.astype(np.int64), s - j
 
 
+def _times(t, n: int) -> np.ndarray:
+    """The times ``t`` s (a number or one per row) as a contiguous (n,) float array."""
+    t = np.asarray(t, dtype=float)
+    return (
+        t
+        if t.shape == (n,) and t.flags.c_contiguous
+        else np.ascontiguousarray(np.broadcast_to(t, (n,)))
+    )
+
+
 def _shape(name: str, x, shape: tuple) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if x.shape != shape:
@@ -155,7 +165,6 @@ class Latency:
         self.delay = np.full(n, self.delay_range[0])
         """s, each row's delay (until its first reset: the low end of the range)."""
         self._whole, self._frac = _periods(self.delay, self.dt)
-        self._cols = np.arange(n)
 
     def reset(self, rows, rng: np.random.Generator, delay=None) -> None:
         """New episodes for ``rows``: draw their delays (or take ``delay``, s, within the
@@ -170,10 +179,24 @@ class Latency:
         """Store the sample ``x (n, width)`` of this instant; the delayed signal (n, width)."""
         x = _shape("x", x, (self.n, self.width))
         self.head = (self.head + 1) % self.size
-        self.buffer[self.head] = x
-        newer = self.buffer[(self.head - self._whole) % self.size, self._cols]
-        older = self.buffer[(self.head - self._whole - 1) % self.size, self._cols]
-        return newer + self._frac[:, None] * (older - newer)
+        out = np.empty((self.n, self.width))
+        _delay_line(self.buffer, self.head, x, self._whole, self._frac, out)
+        return out
+
+
+@numba.njit(cache=True)
+def _delay_line(buffer, head, x, whole, frac, out):
+    """:class:`Latency`'s step: ``x`` stored in slot ``head``, and per row ``newer + f (older -
+    newer)`` of the samples ``j`` and ``j + 1`` periods back (``whole``, ``frac``)."""
+    size = buffer.shape[0]
+    for row in range(x.shape[0]):
+        for c in range(x.shape[1]):
+            buffer[head, row, c] = x[row, c]
+    for row in range(x.shape[0]):
+        newer, older = (head - whole[row]) % size, (head - whole[row] - 1) % size
+        for c in range(x.shape[1]):
+            a = buffer[newer, row, c]
+            out[row, c] = a + frac[row] * (buffer[older, row, c] - a)
 
 
 # -------------------------------------------------------------------------------- encoders
@@ -505,7 +528,7 @@ class PositionFix:
         fix_time (n,))``, the fix and its sample time being the last delivered (valid where
         ``available`` is true for this step's new ones)."""
         true_pose = _shape("true_pose", true_pose, (self.n, 3))
-        t = np.ascontiguousarray(np.broadcast_to(np.asarray(t, dtype=float), (self.n,)))
+        t = _times(t, self.n)
         tol = SNAP * self.dt
         due = np.empty(self.n, dtype=np.bool_)
         sampled = _fixes_due(t, self._start, self.phase, self._taken, self.period, tol, due)
@@ -722,7 +745,7 @@ class PoseEstimator:
                 raise ValueError("t is required with a fix (the times of this step, s)")
             available, z, fix_time = (np.ascontiguousarray(a, dtype=float) for a in fix)
             available = available.astype(np.bool_)
-            t = np.ascontiguousarray(np.broadcast_to(np.asarray(t, dtype=float), (self.n,)))
+            t = _times(t, self.n)
         if not available.any():  # no row to correct
             (available, z, fix_time), t = _NO_FIX, _NO_FIX[2]
         self._head = (self._head + 1) % self.slots

@@ -300,7 +300,31 @@ class FloorPolygonMargin:
 
     def __call__(self, force: np.ndarray) -> np.ndarray:
         """Margins (n,) for net forces ``force`` (n, 3) in the polygon's frame, N rad."""
-        fn = force[:, 0:1] * self._normals[:, 0] + force[:, 1:2] * self._normals[:, 1]
-        theta = self._static - np.arctan2(-fn, -force[:, 2:3])
-        norm = np.sqrt(force[:, 0] ** 2 + force[:, 1] ** 2 + force[:, 2] ** 2)
-        return theta.min(axis=1) * norm
+        force = np.ascontiguousarray(force, dtype=float)
+        n, k = len(force), len(self._points)
+        across, down = np.empty((n, k)), np.empty((n, k))
+        _force_components(force, self._normals, across, down)
+        margin = np.empty(n)
+        _floor_margins(self._static, np.arctan2(across, down), force, margin)
+        return margin
+
+
+@numba.njit(cache=True)
+def _force_components(force, normals, across, down):
+    """:class:`FloorPolygonMargin`'s ``-f . n_i`` into ``across`` and ``-f_z`` into ``down``
+    (n, k), the arguments of its ``arctan2`` (numpy's, evaluated by the caller)."""
+    for row in range(force.shape[0]):
+        for i in range(normals.shape[0]):
+            across[row, i] = -(force[row, 0] * normals[i, 0] + force[row, 1] * normals[i, 1])
+            down[row, i] = -force[row, 2]
+
+
+@numba.njit(cache=True)
+def _floor_margins(static, tilt, force, out):
+    """``min_i (static_i - tilt_i) |f|`` of every row into ``out``."""
+    for row in range(force.shape[0]):
+        f0, f1, f2 = force[row, 0], force[row, 1], force[row, 2]
+        low = static[row, 0] - tilt[row, 0]
+        for i in range(1, static.shape[1]):
+            low = min(low, static[row, i] - tilt[row, i])
+        out[row] = low * np.sqrt(f0 * f0 + f1 * f1 + f2 * f2)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from wheelchair_gym.arrays import columns
@@ -334,5 +335,15 @@ class TipDetector(Stage):
 
     def step(self, margin: np.ndarray, tilt: np.ndarray) -> np.ndarray:
         """Which robots have tipped (n,) bool."""
-        self.count = np.where(margin < 0, self.count + 1, 0)
-        return (self.count >= self.steps) | (tilt > self.angle)
+        tipped = np.empty(len(self.count), dtype=np.bool_)
+        _tip_count(margin, tilt, self.count, self.steps, self.angle, tipped)
+        return tipped
+
+
+@numba.njit(cache=True)
+def _tip_count(margin, tilt, count, steps, angle, tipped):
+    """:class:`TipDetector`'s step: each row's count of consecutive negative margins (in place)
+    and whether it has tipped."""
+    for row in range(count.size):
+        count[row] = count[row] + 1 if margin[row] < 0 else 0
+        tipped[row] = count[row] >= steps or tilt[row] > angle
