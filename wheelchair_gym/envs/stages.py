@@ -244,19 +244,43 @@ class Reward(Stage):
     def step(
         self, pos_error: np.ndarray, applied: np.ndarray, velocity_error: np.ndarray
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        rate = (applied - self.prev_torque) / self.torque_limit
+        n = len(pos_error)
+        exponent, rate, velocity = np.empty(n), np.empty(n), np.empty(n)
+        _reward_terms(
+            *(np.ascontiguousarray(a, dtype=float) for a in (pos_error, applied, velocity_error)),
+            self.prev_torque, self.sigma, self.torque_limit, self.torque_rate_weight,
+            self.velocity_weight, VELOCITY_ERROR_SCALE, exponent, rate, velocity,
+        )  # fmt: skip
         self.prev_torque = applied
         terms = {
-            "reward_tracking": np.exp(-((pos_error / self.sigma) ** 2)),
-            "reward_torque_rate": -self.torque_rate_weight * np.sum(rate * rate, axis=-1),
+            "reward_tracking": np.exp(exponent),
+            "reward_torque_rate": rate,
+            "reward_velocity": velocity,
         }
-        total = terms["reward_tracking"] + terms["reward_torque_rate"]
-        terms["reward_velocity"] = np.zeros_like(total)
+        total = terms["reward_tracking"] + rate
         if self.velocity_weight > 0:
-            err = np.abs(velocity_error) / VELOCITY_ERROR_SCALE
-            terms["reward_velocity"] = -self.velocity_weight * err.sum(axis=-1)
-            total = total + terms["reward_velocity"]
+            total = total + velocity
         return total, terms
+
+
+@numba.njit(cache=True)
+def _reward_terms(
+    pos_error, applied, velocity_error, prev, sigma, limit, rate_weight, velocity_weight, scale,
+    exponent, rate, velocity,
+):  # fmt: skip
+    """:class:`Reward`'s terms of every row but the tracking term's ``exp`` (numpy's, taken by
+    the caller): its ``exponent -(d_e / sigma)^2``, the torque-rate and velocity terms."""
+    for row in range(pos_error.size):
+        x = pos_error[row] / sigma
+        exponent[row] = -(x * x)
+        r0 = (applied[row, 0] - prev[row, 0]) / limit
+        r1 = (applied[row, 1] - prev[row, 1]) / limit
+        rate[row] = -rate_weight * (r0 * r0 + r1 * r1)
+        velocity[row] = 0.0
+        if velocity_weight > 0:
+            e0 = abs(velocity_error[row, 0]) / scale[0]
+            e1 = abs(velocity_error[row, 1]) / scale[1]
+            velocity[row] = -velocity_weight * (e0 + e1)
 
 
 class RealSensing(Stage):
