@@ -58,7 +58,7 @@ battery; robots are independent. Everything is deterministic.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numba
@@ -352,11 +352,30 @@ class MotorDrive:
                 f"MotorDrive.step needs torque_cmd and wheel_speed shaped {self._shape}, got "
                 f"{cmd.shape} and {w.shape}"
             )
-        out = np.empty(self._shape)
-        if not _drive_step(cmd, w, out, *self.kernel_args(dt)):
-            name, bad = ("torque_cmd", cmd) if not np.isfinite(cmd).all() else ("wheel_speed", w)
-            raise ValueError(f"MotorDrive.step: {name} must be finite, got {bad!r}")
-        return out
+        return self.stepper(cmd, dt)(w)
+
+    def stepper(self, torque_cmd: np.ndarray, dt: float) -> Callable[[np.ndarray], np.ndarray]:
+        """:meth:`step` for a caller that steps the drive many times under one command (a
+        physics engine's substeps): ``stepper(torque_cmd, dt)(wheel_speed)`` is
+        ``step(torque_cmd, wheel_speed, dt)`` with the command's checks and the kernel's
+        arguments prepared once (``wheel_speed`` must be an (n, 2) float array)."""
+        cmd = np.asarray(torque_cmd, dtype=float)
+        if cmd.shape != self._shape:
+            raise ValueError(
+                f"MotorDrive.step needs torque_cmd shaped {self._shape}, got {cmd.shape}"
+            )
+        args = self.kernel_args(dt)
+
+        def step(w: np.ndarray) -> np.ndarray:
+            out = np.empty(self._shape)
+            if not _drive_step(cmd, w, out, *args):
+                name, bad = (
+                    ("torque_cmd", cmd) if not np.isfinite(cmd).all() else ("wheel_speed", w)
+                )
+                raise ValueError(f"MotorDrive.step: {name} must be finite, got {bad!r}")
+            return out
+
+        return step
 
     def kernel_args(self, dt: float) -> tuple:
         """The state and parameters :func:`_drive_step` takes after ``cmd, w, out`` for steps of

@@ -65,16 +65,17 @@ class PybulletBackend:
                     self.world.apply_push(force)
                 self.world.step()
             return
-        delivered = np.zeros((1, 2))
-        h = 1.0 / self.cfg.physics_rate
-        world, drive = self.world, self.drive
+        right = left = 0.0  # the delivered torques summed over the substeps
+        world = self.world
+        drive = self.drive.stepper(torque, 1.0 / self.cfg.physics_rate)
         for _ in range(self.substeps):
-            wheel = drive.step(torque, world.drive_wheel_speeds()[None], h)
-            delivered += wheel
+            wheel = drive(world.drive_wheel_speeds()[None])[0]
+            right += wheel[0]
+            left += wheel[1]
             if pushing:
                 world.apply_push(force)
-            world.step(wheel[0])  # the drive's output is finite for finite inputs
-        self.wheel_torque = delivered / self.substeps
+            world.step(wheel)  # the drive's output is finite for finite inputs
+        self.wheel_torque = np.array([[right, left]]) / self.substeps
 
     def true_state(self) -> PlantState:
         s = self.world.state()
