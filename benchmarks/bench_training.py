@@ -12,7 +12,9 @@ batch 512, 10 epochs, VecNormalize on observations and rewards, CPU, one torch t
 
 For each: ``env-only`` (``venv.step`` with fixed random actions, no learning) and ``ppo``
 (``model.learn`` over whole rollouts, after one warm-up rollout) in env-steps/s; the share of
-PPO's time spent in the env is ``ppo / env-only``. Timed with ``time.perf_counter`` on one core.
+PPO's time spent in the env is estimated two ways: ``ppo / env-only`` (the env as fast inside PPO
+as alone) and ``1 - ppo / ppo_trivial`` (all time beyond PPO's own cost on the trivial env: the
+env as PPO's actions drive it). Timed with ``time.perf_counter`` on one core.
 
 Run: ``.venv/bin/python benchmarks/bench_training.py``; writes ``benchmarks/results/training.json``.
 """
@@ -80,10 +82,13 @@ def make_case(name: str) -> VecEnv:
 
 
 def env_only(venv: VecEnv, vector_steps: int) -> float:
-    """env-steps/s of ``venv.step`` under fixed random actions."""
+    """env-steps/s of ``venv.step`` under fixed random actions, after as many warm-up steps
+    (the first steps load the compiled loops from numba's cache)."""
     rng = np.random.default_rng(0)
     actions = rng.uniform(-0.1, 0.1, (vector_steps, venv.num_envs, 2)).astype(np.float32)
     venv.reset()
+    for a in actions:
+        venv.step(a)
     start = time.perf_counter()
     for a in actions:
         venv.step(a)
@@ -115,16 +120,19 @@ def main() -> None:
             "env_share_of_ppo_time": train_rate / env_rate,
         }
     trivial = results["trivial"]["ppo_steps_per_s"]
+    for r in results.values():
+        # the time per step beyond PPO's own (the trivial env's): the env as PPO drives it
+        r["time_beyond_trivial"] = 1.0 - r["ppo_steps_per_s"] / trivial
     print(
         f"{'case':10} {'n_envs':>6} {'env-only/s':>11} {'PPO/s':>9} {'env share':>9} "
-        f"{'vs trivial':>10}"
+        f"{'vs trivial':>10} {'beyond trivial':>14}"
     )
     for name, r in results.items():
         r["ppo_vs_trivial"] = r["ppo_steps_per_s"] / trivial
         print(
             f"{name:10} {r['n_envs']:6d} {r['env_only_steps_per_s']:11.0f} "
             f"{r['ppo_steps_per_s']:9.0f} {r['env_share_of_ppo_time']:9.2f} "
-            f"{r['ppo_vs_trivial']:10.2f}"
+            f"{r['ppo_vs_trivial']:10.2f} {r['time_beyond_trivial']:14.2f}"
         )
     path = write_results(
         "training",

@@ -65,12 +65,25 @@ def checked_action(action: object, n: int) -> np.ndarray:
     action = np.asarray(action, dtype=float)
     if action.shape != (n, 2):
         raise ValueError(f"actions must have shape ({n}, 2), got shape {action.shape}")
-    if not np.all(np.isfinite(action)):
+    clipped = np.empty((n, 2))
+    if not _clip_finite(np.ascontiguousarray(action), clipped):
         raise ValueError(
             f"action must be finite, got {action.tolist()}; the policy produced NaN or inf "
             "(check its inputs and for exploding weights)"
         )
-    return np.clip(action, -1.0, 1.0)
+    return clipped
+
+
+@numba.njit(cache=True)
+def _clip_finite(action, out):
+    """``action`` clipped to [-1, 1] into ``out``; False if an entry is not finite."""
+    for row in range(action.shape[0]):
+        for c in range(action.shape[1]):
+            a = action[row, c]
+            if not math.isfinite(a):
+                return False
+            out[row, c] = min(max(a, -1.0), 1.0)
+    return True
 
 
 class TrackingCore:
