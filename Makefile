@@ -52,3 +52,4 @@ lint: $(STAMP)
 
 clean:
 	rm -rf $(VENV) reports .pytest_cache
+	find wheelchair_gym -name '*.nbi' -delete -o -name '*.nbc' -delete

@@ -356,3 +356,19 @@ def test_deterministic_and_rows_independent():
     # A reset row starts from rest: zero current, nominal battery.
     a.reset(np.array([2]), None)
     assert np.all(a.current[2] == 0) and a.battery_voltage[2] == 24.0
+
+
+def test_stepper_steps_the_drive_as_step_does():
+    p = drive_params(POWER_WHEELCHAIR, battery_resistance=0.05)
+    rng = np.random.default_rng(3)
+    speeds = rng.uniform(-13, 13, (50, 2, 2))
+    a, b = MotorDrive(p, 2), MotorDrive(p, 2)
+    cmd = np.array([[80.0, -40.0], [10.0, 120.0]])
+    stepped = a.stepper(cmd, 1e-3)
+    for w in speeds:  # a control step's substeps under one command
+        np.testing.assert_array_equal(stepped(w), b.step(cmd, w, 1e-3))
+    np.testing.assert_array_equal(a.current, b.current)
+    with pytest.raises(ValueError, match=r"torque_cmd shaped \(2, 2\)"):
+        a.stepper(np.zeros((1, 2)), 1e-3)
+    with pytest.raises(ValueError, match="wheel_speed must be finite"):
+        stepped(np.array([[np.nan, 0.0], [0.0, 0.0]]))

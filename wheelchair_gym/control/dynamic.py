@@ -181,13 +181,8 @@ def _sliding_mode_torque(
     ``integral_switching``, ``switching + dt push`` clamped so that ``u_eq + u_n`` stays within
     the limit; the clipped ``torque``, ``u_n`` and the error integral ``integral + dt e'``."""
     n = torque.shape[0]
-    accel, force, u_eq, push = (
-        np.empty((n, 2)),
-        np.empty((n, 2)),
-        np.empty((n, 2)),
-        np.empty((n, 2)),
-    )
-    coriolis, phi = np.empty((n, 2)), np.empty((n, 2))
+    accel, force, coriolis = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+    u_eq, phi, push = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
     for row in range(n):
         i = min(row, qdd_ref.shape[0] - 1)
         for c in range(2):
