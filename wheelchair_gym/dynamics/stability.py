@@ -25,6 +25,8 @@ the same number as the PyBullet one.
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
@@ -41,7 +43,7 @@ def _as_points(support_points: np.ndarray, batch: int) -> np.ndarray:
         raise ValueError(
             f"support_points must be (n >= 3, 2 or 3) or (N, n, 3), got {np.shape(support_points)}"
         )
-    return np.broadcast_to(pts, (batch,) + pts.shape[1:])
+    return pts if len(pts) == batch else np.broadcast_to(pts, (batch,) + pts.shape[1:])
 
 
 def _dot(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -215,6 +217,9 @@ def force_angle_margin(
     """
     theta = force_angles(cog, support_points, net_force, net_moment)
     force = np.asarray(net_force, dtype=float)
+    if theta.ndim == 1 and force.shape == (3,):  # one robot: plain floats, the same arithmetic
+        fx, fy, fz = force.tolist()
+        return float(theta.min()) * math.sqrt(fx * fx + fy * fy + fz * fz)
     margin = theta.min(axis=-1) * np.sqrt(_dot(force, force))
     return float(margin) if np.ndim(margin) == 0 else margin
 

@@ -75,6 +75,20 @@ def checked_action(action: object, n: int) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def _episode_ends(
+    ref_x, ref_y, pose, tipped, step_count, max_error, episode_steps, pos_err, path_lost,
+    terminated, truncated,
+):  # fmt: skip
+    """Every robot's distance to the reference point, and whether its episode ends: lost (the
+    distance beyond ``max_error``) or tipped (terminated), or out of time (truncated)."""
+    for row in range(pose.shape[0]):
+        pos_err[row] = math.hypot(ref_x[row] - pose[row, 0], ref_y[row] - pose[row, 1])
+        path_lost[row] = pos_err[row] > max_error
+        terminated[row] = tipped[row] or path_lost[row]
+        truncated[row] = step_count[row] >= episode_steps and not terminated[row]
+
+
+@numba.njit(cache=True)
 def _clip_finite(action, out):
     """``action`` clipped to [-1, 1] into ``out``; False if an entry is not finite."""
     for row in range(action.shape[0]):
@@ -284,16 +298,19 @@ class TrackingCore:
         self.frames[:, -1] = self.frame()
         obs = self.observe()
         truth, ref = self.truth, self.ref_now
-        pos_err = np.hypot(ref.x - truth.pose[:, 0], ref.y - truth.pose[:, 1])
-        vel_err = truth.qd - cmd.qd
-        reward, terms = self.reward.step(pos_err, applied, vel_err)
         if self.real:
             tipped = self.tips.step(truth.margin, truth.tilt)
         else:
             tipped = truth.tipped | (truth.margin < 0)
-        path_lost = pos_err > self.max_error
-        terminated = tipped | path_lost
-        truncated = (self.step_count >= self.episode_steps) & ~terminated
+        n = self.n
+        pos_err, path_lost = np.empty(n), np.empty(n, dtype=np.bool_)
+        terminated, truncated = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
+        _episode_ends(
+            ref.x, ref.y, truth.pose, tipped, self.step_count, self.max_error,
+            self.episode_steps, pos_err, path_lost, terminated, truncated,
+        )  # fmt: skip
+        vel_err = truth.qd - cmd.qd
+        reward, terms = self.reward.step(pos_err, applied, vel_err)
         reason = np.full(self.n, None, dtype=object)
         reason[path_lost] = "path_lost"
         reason[tipped] = "tipped"

@@ -43,15 +43,13 @@ class Reference(Stage):
         self.trajectory = trajectory
         self.table = trajectory.sample(np.arange(steps + 1) * dt)
         self.dt = dt
+        tab = self.table  # the seven fields stacked, looked up in one indexing
+        self._fields = np.stack([tab.x, tab.y, tab.theta, tab.v, tab.w, tab.dv, tab.dw])
 
     def at(self, k: np.ndarray) -> ReferenceSample:
         """The reference at control steps ``k`` (any shape); past the table's end, its end (a
         finished robot awaiting its autoreset)."""
-        tab = self.table
-        k = np.minimum(k, tab.v.size - 1)
-        return ReferenceSample(
-            tab.x[k], tab.y[k], tab.theta[k], tab.v[k], tab.w[k], tab.dv[k], tab.dw[k]
-        )
+        return ReferenceSample(*self._fields[:, np.minimum(k, self._fields.shape[1] - 1)])
 
     def envelope(self, margin: float) -> Envelope:
         """The motion envelope of the sampled reference, times ``margin``."""
