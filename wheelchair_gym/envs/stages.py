@@ -49,7 +49,7 @@ class Reference(Stage):
     def at(self, k: np.ndarray) -> ReferenceSample:
         """The reference at control steps ``k`` (any shape); past the table's end, its end (a
         finished robot awaiting its autoreset)."""
-        return ReferenceSample(*self._fields[:, np.minimum(k, self._fields.shape[1] - 1)])
+        return ReferenceSample(*self._fields.take(np.minimum(k, self._fields.shape[1] - 1), axis=1))
 
     def envelope(self, margin: float) -> Envelope:
         """The motion envelope of the sampled reference, times ``margin``."""
