@@ -107,21 +107,6 @@ def _shape(name: str, x, shape: tuple) -> np.ndarray:
     return x
 
 
-def compose(a: np.ndarray, b: np.ndarray, cos_sin: np.ndarray | None = None) -> np.ndarray:
-    """The pose ``b`` (n, 3), given in the frame of pose ``a`` (n, 3), in the world frame
-    (SE(2) composition ``a ∘ b``); ``cos_sin`` (2, n), if given, is ``cos, sin`` of ``a``'s
-    heading."""
-    c, s = (np.cos(a[:, 2]), np.sin(a[:, 2])) if cos_sin is None else cos_sin
-    return np.stack(
-        [
-            a[:, 0] + c * b[:, 0] - s * b[:, 1],
-            a[:, 1] + s * b[:, 0] + c * b[:, 1],
-            a[:, 2] + b[:, 2],
-        ],
-        -1,
-    )
-
-
 # -------------------------------------------------------------------------------- latency
 
 
@@ -793,8 +778,8 @@ def _filter_step(
 
 @numba.njit(cache=True)
 def _compose_row(a, c, s, b):
-    """:func:`compose` of one row: pose ``b`` (3,) in the frame of ``a`` (3,), whose heading
-    has cosine ``c`` and sine ``s``."""
+    """The pose ``b`` (3,), given in the frame of pose ``a`` (3,) whose heading has cosine ``c``
+    and sine ``s``, in the world frame (the SE(2) composition ``a ∘ b``)."""
     return a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2]
 
 
