@@ -146,3 +146,14 @@ def test_controllers_use_the_nominal_model_only():
     assert isinstance(ctrl, TwoTSMController)
     nominal = POWER_WHEELCHAIR.params.rigid_body(Payload(75.0, height=0.75))
     assert ctrl.model.m11[0] == pytest.approx(nominal.mass + 2 * 0.16 / 0.17**2)
+
+
+def test_sliding_mode_inputs_must_have_a_row_per_robot_or_one():
+    ctrl = make_controller("2tsm", LAB_DDMR, 1e-3)
+    ctrl.reset(3)
+    zero = np.zeros((3, 2))
+    assert ctrl(zero, np.zeros((1, 2)), zero).shape == (3, 2)  # one reference for all
+    with pytest.raises(ValueError, match=r"qd must have shape \(3, 2\) or \(1, 2\)"):
+        ctrl(np.zeros((2, 2)), zero, zero)
+    with pytest.raises(ValueError, match="qdd_ref must have shape"):
+        ctrl(zero, zero, np.zeros((3, 3)))

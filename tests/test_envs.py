@@ -288,3 +288,15 @@ def test_tracking_scale_and_torque_rate_weight_reshape_the_reward_terms():
     for bad in ({"tracking_scale": 0.0}, {"torque_rate_weight": -1.0}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             gym.make("wheelchair_gym/WheelchairTrack-v0", **bad)
+
+
+def test_reward_terms_need_a_row_per_robot():
+    from wheelchair_gym.envs.stages import Reward
+
+    reward = Reward(2, 0.3, 40.0, 10.0, 0.0)
+    total, terms = reward.step(np.zeros(2), np.ones((2, 2)), np.zeros((2, 2)))
+    np.testing.assert_allclose(total, 1.0 - 10.0 * 2 / 40.0**2)
+    with pytest.raises(ValueError, match=r"applied must have shape \(2, 2\)"):
+        reward.step(np.zeros(2), np.ones((1, 2)), np.zeros((2, 2)))
+    with pytest.raises(ValueError, match=r"pos_error must have shape \(2,\)"):
+        reward.step(np.zeros(3), np.ones((2, 2)), np.zeros((2, 2)))

@@ -77,6 +77,8 @@ def test_a_single_substep_load_jump_is_no_tip_but_a_sustained_one_is():
     sustained = [detector.step(np.array([-1.0]), np.zeros(1))[0] for _ in range(5)]
     assert sustained == [False] * 4 + [True]
     assert detector.step(np.array([10.0]), np.array([np.radians(12)]))[0]  # tilted body
+    with pytest.raises(ValueError, match=r"margin must have shape \(1,\)"):
+        detector.step(np.zeros(2), np.zeros(1))
 
 
 @pytest.mark.parametrize(

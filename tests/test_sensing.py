@@ -506,3 +506,9 @@ def test_bad_reset_and_step_arguments():
         enc.step(np.zeros((2, 2)), 0.0)
     with pytest.raises(ValueError, match="latency"):
         PositionFix(2, DT, latency=0.1).reset([0], rng, latency=0.5)
+    est = PoseEstimator(2, DT, LAB_DDMR.params)
+    good = (np.ones(2, dtype=bool), np.zeros((2, 3)), np.zeros(2))
+    for k, bad in ((0, np.ones(3, dtype=bool)), (1, np.zeros((2, 2))), (2, np.zeros(3))):
+        fix = tuple(bad if i == k else good[i] for i in range(3))
+        with pytest.raises(ValueError, match=rf"fix\[{k}\] must have shape"):
+            est.step(np.zeros((2, 3)), np.zeros(2), fix)

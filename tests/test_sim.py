@@ -535,3 +535,5 @@ def test_floor_polygon_margin_equals_the_general_measure(robot):
     fast.prepare(cog)
     general = [force_angle_margin(cog[i], pts, force[i]) for i in range(n)]
     np.testing.assert_allclose(fast(force), general, rtol=1e-9, atol=1e-9)
+    with pytest.raises(ValueError, match=r"force must have shape \(100, 3\)"):
+        fast(force[:10])

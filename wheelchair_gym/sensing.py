@@ -728,8 +728,11 @@ class PoseEstimator:
         else:
             if t is None:
                 raise ValueError("t is required with a fix (the times of this step, s)")
-            available, z, fix_time = (np.ascontiguousarray(a, dtype=float) for a in fix)
-            available = available.astype(np.bool_)
+            available = np.ascontiguousarray(fix[0], dtype=np.bool_)
+            if available.shape != (self.n,):
+                raise ValueError(f"fix[0] must have shape ({self.n},), got {available.shape}")
+            z = np.ascontiguousarray(_shape("fix[1]", fix[1], (self.n, 3)))
+            fix_time = np.ascontiguousarray(_shape("fix[2]", fix[2], (self.n,)))
             t = _times(t, self.n)
         if not available.any():  # no row to correct
             (available, z, fix_time), t = _NO_FIX, _NO_FIX[2]

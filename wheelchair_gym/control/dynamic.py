@@ -153,10 +153,16 @@ class SlidingModeController(DynamicController):
         """Return (psi, s) for ``e``, ``e'``."""
 
     def __call__(self, qd: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray) -> np.ndarray:
+        n = len(self.error_integral)
+        for name, value in (("qd", qd), ("qd_ref", qd_ref), ("qdd_ref", qdd_ref)):
+            if np.ndim(value) != 2 or np.shape(value)[1] != 2 or len(value) not in (1, n):
+                raise ValueError(
+                    f"{name} must have shape ({n}, 2) or (1, 2) after reset({n}), got "
+                    f"{np.shape(value)}"
+                )
         derror = qd - qd_ref
         psi, s = self.law(self.error_integral, derror, qd, qdd_ref)
         self.surface = s
-        n = max(len(qd), self.model.n)
         torque, u_n, integral = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
         mdl = self.model
         _sliding_mode_torque(

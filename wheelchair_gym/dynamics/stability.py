@@ -306,7 +306,9 @@ class FloorPolygonMargin:
     def __call__(self, force: np.ndarray) -> np.ndarray:
         """Margins (n,) for net forces ``force`` (n, 3) in the polygon's frame, N rad."""
         force = np.ascontiguousarray(force, dtype=float)
-        n, k = len(force), len(self._points)
+        n, k = len(self._static), len(self._points)
+        if force.shape != (n, 3):
+            raise ValueError(f"force must have shape ({n}, 3), a row per robot, got {force.shape}")
         across, down = np.empty((n, k)), np.empty((n, k))
         _force_components(force, self._normals, across, down)
         margin = np.empty(n)

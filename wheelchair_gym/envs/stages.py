@@ -28,6 +28,12 @@ VELOCITY_ERROR_SCALE = np.array([0.01, 0.01])
 """m/s, rad/s; the unit of the optional velocity-error reward term (``velocity_error_weight``)."""
 
 
+def _check_rows(name: str, value: np.ndarray, shape: tuple) -> None:
+    """ValueError unless ``value`` has ``shape`` (what a compiled stage loop reads)."""
+    if np.shape(value) != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {np.shape(value)}")
+
+
 class Stage:
     """A stage without per-episode state: ``reset`` has nothing to do."""
 
@@ -242,7 +248,10 @@ class Reward(Stage):
     def step(
         self, pos_error: np.ndarray, applied: np.ndarray, velocity_error: np.ndarray
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        n = len(pos_error)
+        n = len(self.prev_torque)
+        _check_rows("pos_error", pos_error, (n,))
+        _check_rows("applied", applied, (n, 2))
+        _check_rows("velocity_error", velocity_error, (n, 2))
         exponent, rate, velocity = np.empty(n), np.empty(n), np.empty(n)
         _reward_terms(
             *(np.ascontiguousarray(a, dtype=float) for a in (pos_error, applied, velocity_error)),
@@ -357,6 +366,8 @@ class TipDetector(Stage):
 
     def step(self, margin: np.ndarray, tilt: np.ndarray) -> np.ndarray:
         """Which robots have tipped (n,) bool."""
+        _check_rows("margin", margin, self.count.shape)
+        _check_rows("tilt", tilt, self.count.shape)
         tipped = np.empty(len(self.count), dtype=np.bool_)
         _tip_count(margin, tilt, self.count, self.steps, self.angle, tipped)
         return tipped
