@@ -43,6 +43,26 @@ def _save(fig: Figure, path: Path) -> Path:
     return save_atomic(Path(path), lambda tmp: fig.savefig(tmp, format="png", dpi=DPI))
 
 
+def _fixed_margins(
+    fig: Figure, rows: int, cols: int, *, left: float, right: float, top: float, bottom: float,
+    hgap: float = 0.12, wgap: float = 0.0,
+) -> None:  # fmt: skip
+    """Place a ``rows`` x ``cols`` grid of axes with margins and gaps in inches: a fixed layout
+    for the figures with one row per controller, where matplotlib's constrained layout (which
+    measures every axis' ticks and labels) took half of a suite's figure time."""
+    width, height = fig.get_size_inches()
+    cell_h = (height - top - bottom - (rows - 1) * hgap) / rows
+    cell_w = (width - left - right - (cols - 1) * wgap) / cols
+    fig.subplots_adjust(
+        left=left / width,
+        right=1 - right / width,
+        top=1 - top / height,
+        bottom=bottom / height,
+        hspace=hgap / cell_h,
+        wspace=wgap / cell_w,
+    )
+
+
 def _colors(names: Iterable[str]) -> dict[str, str]:
     """A fixed colour per controller (tab10 in sorted-name order), shared by all figures."""
     return {n: f"C{i % 10}" for i, n in enumerate(sorted(set(names)))}
@@ -54,7 +74,8 @@ def plot_paths(
     """Every controller's path over the reference path (thesis figs 4.13, 4.14); a cross marks
     an episode that ended early (tip-over or lost path)."""
     colors = colors or _colors(records)
-    fig = Figure(figsize=(6, 6), layout="constrained")
+    fig = Figure(figsize=(6, 6))
+    _fixed_margins(fig, 1, 1, left=0.7, right=0.15, top=0.35, bottom=0.55)
     ax = fig.add_subplot()
     longest = max(records.values(), key=lambda r: r.t.size)  # early-terminated ones are shorter
     ax.plot(
@@ -77,7 +98,8 @@ def plot_torques(records: Mapping[str, EpisodeRecord], path: Path, title: str) -
     """Wheel torques per controller (thesis figs 4.3, 4.5, ...); the torque limit dotted where
     the torques exceed half of it."""
     n = len(records)
-    fig = Figure(figsize=(8, 0.6 + 1.8 * n), layout="constrained")
+    fig = Figure(figsize=(8, 0.6 + 1.8 * n))
+    _fixed_margins(fig, n, 1, left=1.15, right=0.15, top=0.35, bottom=0.5)
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
     for ax, (name, rec) in zip(axes, records.items(), strict=True):
         ax.plot(rec.t, rec.torque[:, 0], lw=0.6, label="tau_r")
@@ -97,7 +119,8 @@ def plot_torques(records: Mapping[str, EpisodeRecord], path: Path, title: str) -
 def plot_velocity_errors(records: Mapping[str, EpisodeRecord], path: Path, title: str) -> Path:
     """Velocity errors e_v, e_w (true minus commanded) per controller (thesis figs 4.4, 4.6)."""
     n = len(records)
-    fig = Figure(figsize=(10, 0.6 + 1.8 * n), layout="constrained")
+    fig = Figure(figsize=(10, 0.6 + 1.8 * n))
+    _fixed_margins(fig, n, 2, left=1.15, right=0.15, top=0.35, bottom=0.5, wgap=1.05)
     axes = fig.subplots(n, 2, sharex=True, squeeze=False)
     for row, (name, rec) in zip(axes, records.items(), strict=True):
         err = rec.velocity_error
