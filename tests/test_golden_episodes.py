@@ -1,0 +1,79 @@
+"""The physics pinned by recorded episodes on both backends: a speed-up (compiled loops, fewer
+PyBullet calls) must leave them unchanged. ``python tests/test_golden_episodes.py --write PLANT``
+records a plant's golden file.
+
+- ``real``: recorded by the numpy implementation of the drive and the casters before they were
+  compiled. The compiled loops evaluate the same expressions in another order and with LLVM's
+  ``exp``/``tanh``/``sqrt`` instead of numpy's, so the records agree to rounding, not bit for
+  bit: within 1e-9 of each signal's largest magnitude over these 3 s (measured 1e-12 analytic,
+  1e-10 PyBullet; over 5 s the PyBullet gap grows to 8e-10 as the casters' stick-slip amplifies
+  the rounding).
+- ``ideal``: recorded by the package before its task core was compiled (git ``3cc4fa4``). On the
+  machine that recorded it the records are equal bit for bit (measured); the tolerance, 1e-12 of
+  each signal's largest magnitude, leaves room for another CPU on which numpy dispatches other
+  SIMD kernels for ``tanh``, ``exp`` and ``arctan2`` (their last bit differs; docs/equations.md
+  §4).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import wheelchair_gym  # noqa: F401  (registers the ids)
+from wheelchair_gym.evaluation.rollout import rollout, zero_action
+
+GOLDEN_DIR = Path(__file__).parent / "golden"
+CASES = {
+    # plant: (golden file, recorded info keys, tolerance relative to each signal's scale)
+    "real": (
+        "real_plant_chair_3s.npz",
+        ("pose", "velocity", "wheel_torque", "torque", "estimated_pose"),
+        1e-9,
+    ),
+    "ideal": (
+        "ideal_plant_chair_3s.npz",
+        ("pose", "velocity", "torque", "stability_margin", "reward_tracking"),
+        1e-12,
+    ),
+}
+
+
+def record(plant: str, backend: str) -> dict[str, np.ndarray]:
+    """The chair on the env's defaults of ``plant`` (every real-plant stage on, seed 0's
+    draws), 2TSM driving, 3 s."""
+    keys = CASES[plant][1]
+    env = gym.make(
+        "wheelchair_gym/WheelchairTrackResidual-v0",
+        backend=backend,
+        plant=plant,
+        episode_length=3.0,
+    )
+    try:
+        episode = rollout(env, zero_action(env), seed=0, keys=keys)
+    finally:
+        env.close()
+    return {f"{backend}/{key}": np.asarray(episode.steps[key], float) for key in keys}
+
+
+@pytest.mark.parametrize("backend", ["analytic", "pybullet"])
+@pytest.mark.parametrize("plant", sorted(CASES))
+def test_the_plant_reproduces_its_golden_episode(plant, backend):
+    name, _, relative = CASES[plant]
+    golden = np.load(GOLDEN_DIR / name)
+    for key, value in record(plant, backend).items():
+        expected = golden[key]
+        assert value.shape == expected.shape, key
+        scale = np.abs(expected).max()
+        np.testing.assert_allclose(value, expected, rtol=0, atol=relative * scale, err_msg=key)
+
+
+if __name__ == "__main__" and len(sys.argv) == 3 and sys.argv[1] == "--write":
+    plant = sys.argv[2]
+    path = GOLDEN_DIR / CASES[plant][0]
+    np.savez_compressed(path, **record(plant, "analytic"), **record(plant, "pybullet"))
+    print(f"wrote {path}")
