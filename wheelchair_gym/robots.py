@@ -18,7 +18,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from wheelchair_gym.dynamics.actuators import MotorParams
-from wheelchair_gym.dynamics.drive import DriveParams
+from wheelchair_gym.dynamics.drive import BrakeParams, DriveParams
 from wheelchair_gym.dynamics.params import AntiTip, Payload, PayloadRange, RobotParams
 from wheelchair_gym.dynamics.uncertainty import Envelope
 
@@ -29,7 +29,7 @@ class RealPlant:
     docs/pybullet.md §9). Ranges ``(low, high)`` are drawn per episode from the env's generator.
 
     :param drive: each drive wheel's motor drive (current limit and lag, back-EMF, battery sag,
-        drivetrain friction, backlash).
+        drivetrain friction, backlash, parking brake).
     :param latency: s, the sensor-to-actuator delay (joystick module, bus, driver).
     :param counts_per_rev: encoder counts per wheel revolution.
     :param radius_error: half width of the per-wheel radius calibration error (fraction).
@@ -39,6 +39,9 @@ class RealPlant:
     :param fix_sigma: m, its position noise (std per axis).
     :param fix_heading_sigma: rad, its heading noise.
     :param fix_latency: s, its delivery delay.
+    :param fix_smoothing: s, the time constant over which the localisation spreads each fix's
+        correction of the pose the controllers see (``PoseEstimator``'s ``smoothing``;
+        docs/architecture.md §1); None is five fix periods, 0 steps the pose at every fix.
     :param caster_friction: N m, Coulomb friction of each caster's swivel (PyBullet).
     :param caster_damping: N m s/rad, viscous damping of each swivel (PyBullet).
     :param caster_scrub: m, caster contact-patch radius for the scrub torque (PyBullet).
@@ -53,6 +56,9 @@ class RealPlant:
         anti-tip rollers' rest pitch plus this).
     :param anti_tip: rear anti-tip rollers (PyBullet; in the analytic model they close the
         support polygon), or None.
+    :param brakes: fit the drive's electromagnetic parking brakes (``drive.brake``,
+        docs/robots.md §6.1); False removes them from ``drive`` (a drive without brakes has none
+        either way).
     :param spread: per-episode ranges ``(low, high)`` of parameters, drawn uniformly by
         :meth:`sample`: ``"drive.<field>"`` for a drive parameter (battery_resistance,
         current_lag, backlash, coulomb_friction, viscous_friction), else a field of this class
@@ -82,10 +88,21 @@ class RealPlant:
     # ~0.01 deg/s/sqrt(Hz) (0.1 deg/s per sample at 100 Hz)
     gyro_bias: float = math.radians(0.05)
     gyro_noise: float = math.radians(0.1)
+    fix_smoothing: float | None = None
     tip_hold: float = 0.05
     tip_angle: float = math.radians(10.0)
     anti_tip: AntiTip | None = None
+    brakes: bool = True
     spread: Mapping[str, tuple[float, float]] = field(default_factory=dict)
+
+    @property
+    def fix_smoothing_resolved(self) -> float:
+        """s, :attr:`fix_smoothing` with None resolved to five fix periods."""
+        return 5.0 / self.fix_rate if self.fix_smoothing is None else self.fix_smoothing
+
+    def __post_init__(self) -> None:
+        if not self.brakes and self.drive.brake is not None:
+            object.__setattr__(self, "drive", replace(self.drive, brake=None))
 
     def sample(self, rng: np.random.Generator) -> RealPlant:
         """This plant with every ``spread`` parameter drawn from its range (in ``spread``'s
@@ -214,6 +231,7 @@ LAB_DDMR = RobotSpec(
             coulomb_friction=0.02,  # estimate
             viscous_friction=0.001,  # estimate
             rotor_inertia=9e-4,  # 1e-6 kg m^2 rotor x 30^2 (see wheel_spin_inertia)
+            brake=None,  # hobby spur gearmotors have no parking brake (docs/robots.md §6.1)
         ),
         latency=(0.005, 0.02),
         counts_per_rev=1024,
@@ -287,6 +305,15 @@ POWER_WHEELCHAIR = RobotSpec(
             coulomb_friction=1.0,  # estimate: gearbox + brake drag at the wheel
             viscous_friction=0.2,  # estimate
             rotor_inertia=0.097,  # 3e-4 kg m^2 rotor x 18^2, as in wheel_spin_inertia
+            # estimates (docs/robots.md §6.1): a ~1 N m motor-shaft brake through the 1:32 gear;
+            # 2.5x the 12.2 N m per wheel that holds 100 kg + the 76 kg chair on 1:12
+            brake=BrakeParams(
+                holding_torque=30.0,
+                engage_delay=0.2,  # controllers: 0.1-0.3 s at standstill
+                release_delay=0.08,  # current build-up and armature lift: 0.05-0.1 s
+                standstill_speed=0.1,  # rad/s, 1.7 cm/s at the rim
+                command_threshold=1.0,  # N m, 2.5 % of the 40 N m limit: the joystick's dead band
+            ),
         ),
         latency=(0.02, 0.05),
         counts_per_rev=2048,

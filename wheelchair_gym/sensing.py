@@ -8,6 +8,7 @@ The chain of one control period, for n robots at once::
         --Encoders--> counts, quantised speed, increments --Odometry--> dead-reckoned pose
     true pose --PositionFix--> delayed, noisy fixes at a low rate
     odometry pose + fixes --PoseEstimator--> the pose the controllers and the agent see
+        (the filter's estimate, reached smoothly)
     any signal --Latency--> the same signal, delayed by a (fractional) number of seconds
     true yaw rate --Gyro--> biased, noisy yaw rate
 
@@ -40,6 +41,10 @@ ESTIMATOR_MODES = ("true", "odometry", "odometry+fix")
 corrected by the delayed position fixes."""
 MAX_DELAY = 10.0
 """s; the longest latency accepted (a larger value is most likely milliseconds given as seconds)."""
+CORRECTION_RATE = (0.05, math.radians(3.0))
+"""(m/s, rad/s); the fastest :class:`PoseEstimator` moves its smoothed output towards the
+filter's estimate: a few per cent of walking pace and of a gentle turn, far below the chair's
+own motion, so a correction never looks like a manoeuvre to the tracking loop."""
 SNAP = 1e-6
 """A delay within this many periods of a whole number of periods counts as that whole number (so
 that 0.29 s / 0.01 s, which is 28.999999999999996 in floating point, is exactly 29 periods)."""
@@ -638,6 +643,27 @@ class PoseEstimator:
     little more than it should be). A fix older than ``history`` s or from before the row's
     reset is ignored.
 
+    Smooth output (``smoothing = tau > 0``; the real plant uses five fix periods, 0.5 s at
+    10 Hz): the filter keeps its estimate ``filtered = T ∘ odometry`` and ``P`` for the next
+    fixes, but the pose it outputs (``step``'s return, ``pose``) is ``T_out ∘ odometry``, with
+    ``T_out = 0`` at reset (the start pose is known). Every period the output ``y = T_out ∘
+    o_now`` moves the fraction ``1 - exp(-dt / tau)`` of the way to ``filtered`` (heading
+    wrapped), the position step at most ``correction_rate[0] dt`` long and the heading step at
+    most ``correction_rate[1] dt``, and ``T_out`` becomes the rigid transform that gives it;
+    between fixes the output is the odometry's motion plus a slowly varying offset, with no
+    step. Why: a chair's localisation node publishes a continuous pose (a smoothed map -> odom
+    transform), and the tracking loop would turn each fix's step of millimetres and
+    centiradians into a yaw-rate kick. The blend is taken at the chair, not on ``T``'s
+    parameters about the world origin, where a heading correction times the distance to the
+    origin would move the output. A first-order blend rather than a rate limit alone: it is
+    linear, so it keeps averaging the fix noise (the output is the filter's estimate low-passed
+    at 1 / tau) and converges exponentially; the rate limit (:data:`CORRECTION_RATE`) caps only
+    the rare large correction. tau of a few fix periods averages a few fixes' noise yet is
+    slower than the tracking loop (Kanayama on a line: ``v sqrt(ky)`` = 5 rad/s at 1 m/s), so
+    the loop follows the output instead of ringing. The price is a lag: while the correction
+    drifts (the odometry's calibration error) the output trails the filter by about ``tau``
+    times that drift, a few millimetres and milliradians at 1 m/s.
+
     :param n: robots.
     :param dt: s, the period between calls of ``step``.
     :param robot: the nominal geometry (its half track for the process noise).
@@ -647,6 +673,9 @@ class PoseEstimator:
     :param wheel_noise: m^(1/2), ``k`` above, >= 0.
     :param initial_sigma: (m, rad), std of the start pose's position and heading.
     :param history: s, how far back a fix may be stamped, > 0.
+    :param smoothing: s, the output's time constant ``tau`` (0: the filter's estimate, which
+        steps at every fix), finite and >= 0.
+    :param correction_rate: (m/s, rad/s), the output's largest correction rate, each > 0.
     """
 
     def __init__(
@@ -660,6 +689,8 @@ class PoseEstimator:
         wheel_noise: float = 0.01,
         initial_sigma: tuple[float, float] = (0.01, 0.01),
         history: float = 0.5,
+        smoothing: float = 0.0,
+        correction_rate: tuple[float, float] = CORRECTION_RATE,
     ) -> None:
         self.n, self.dt = positive_int("n", n), positive("dt", dt)
         choice("mode", mode, ESTIMATOR_MODES)
@@ -675,11 +706,19 @@ class PoseEstimator:
         self.initial_cov = np.diag([p0 * p0, p0 * p0, h0 * h0])
         self.history = number("history", history, 0.0, MAX_DELAY, open_low=True)
         self.slots = int(_periods(self.history, self.dt)[0]) + 2
+        self.smoothing = number("smoothing", smoothing, 0.0)
+        self._gain = -math.expm1(-self.dt / self.smoothing) if self.smoothing else 1.0
+        self._max_step = self.dt * np.array(_rates(correction_rate))
         self.pose = np.zeros((n, 3))
-        """The estimate [x, y, theta] of the last step."""
+        """The output [x, y, theta] of the last step: the pose the controllers see."""
+        self.filtered = np.zeros((n, 3))
+        """The filter's own estimate [x, y, theta] of the last step (mode ``"odometry+fix"``)."""
         self.correction = np.zeros((n, 3))
-        """The rigid transform T with pose = T ∘ odometry."""
+        """The filter's rigid transform T with filtered = T ∘ odometry."""
+        self.output_correction = np.zeros((n, 3))
+        """The output's rigid transform T_out with pose = T_out ∘ odometry."""
         self._cos_sin = np.stack([np.ones(n), np.zeros(n)])  # of the correction's heading
+        self._out_cos_sin = np.stack([np.ones(n), np.zeros(n)])  # of the output correction's
         self._p0 = _upper(self.initial_cov)
         self._P = np.repeat(self._p0[:, None], n, axis=1)
         self._odo = np.zeros((self.slots, n, 3))
@@ -696,11 +735,13 @@ class PoseEstimator:
         return _full(self._P.T)
 
     def reset(self, rows, rng: np.random.Generator) -> None:
-        """New episodes for ``rows``: no correction, the initial covariance, no history (the
-        estimate starts where the odometry was reset)."""
+        """New episodes for ``rows``: no correction (of the filter and of the output), the
+        initial covariance, no history (the estimate starts where the odometry was reset)."""
         idx = _index(rows, self.n)
         self.correction[idx] = 0.0
+        self.output_correction[idx] = 0.0
         self._cos_sin[:, idx] = [[1.0], [0.0]]
+        self._out_cos_sin[:, idx] = [[1.0], [0.0]]
         self._P[:, idx] = self._p0[:, None]
         self._count[idx] = 0
         self._fixed[idx] = -1
@@ -712,10 +753,10 @@ class PoseEstimator:
         fix: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
         true_pose: np.ndarray | None = None,
     ) -> np.ndarray:
-        """The estimate (n, 3) at this instant from the odometry pose ``odometry_pose (n, 3)``,
-        the times ``t (n,)`` s and ``fix``, the output of :meth:`PositionFix.step` (only
-        ``"odometry+fix"`` reads ``t`` and ``fix``), or ``true_pose (n, 3)`` in mode
-        ``"true"``."""
+        """The output pose (n, 3) at this instant from the odometry pose ``odometry_pose (n,
+        3)``, the times ``t (n,)`` s and ``fix``, the output of :meth:`PositionFix.step` (only
+        ``"odometry+fix"`` reads ``t`` and ``fix``, and smooths), or ``true_pose (n, 3)`` in
+        mode ``"true"``."""
         if self.mode == "true":
             self.pose = _shape("true_pose", true_pose, (self.n, 3)).copy()
             return self.pose.copy()
@@ -737,13 +778,29 @@ class PoseEstimator:
         if not available.any():  # no row to correct
             (available, z, fix_time), t = _NO_FIX, _NO_FIX[2]
         self._head = (self._head + 1) % self.slots
-        self.pose = np.empty((self.n, 3))
+        odo = np.ascontiguousarray(odo)
+        self.filtered = np.empty((self.n, 3))
         _filter_step(
-            np.ascontiguousarray(odo), t, available, z, fix_time, self._head, self._last,
-            self._count, self._cos_sin, self._P, self._hist, self._odo, self._fixed,
-            self.correction, self._r, self.half_track, self.wheel_variance, self.dt, self.pose,
+            odo, t, available, z, fix_time, self._head, self._last, self._count, self._cos_sin,
+            self._P, self._hist, self._odo, self._fixed, self.correction, self._r,
+            self.half_track, self.wheel_variance, self.dt, self.filtered,
         )  # fmt: skip
+        if self.smoothing:
+            self.pose = np.empty((self.n, 3))
+            _smooth_rows(
+                odo, self.filtered, self._gain, self._max_step, self.output_correction,
+                self._out_cos_sin, self.pose,
+            )  # fmt: skip
+        else:
+            self.pose = self.filtered.copy()
         return self.pose.copy()
+
+
+def _rates(correction_rate) -> tuple[float, float]:
+    """``correction_rate`` checked: a (m/s, rad/s) pair of positive numbers."""
+    if not (isinstance(correction_rate, (tuple, list)) and len(correction_rate) == 2):
+        raise ValueError(f"correction_rate must be a (m/s, rad/s) pair, got {correction_rate!r}")
+    return tuple(positive("correction_rate", v) for v in correction_rate)
 
 
 _NO_FIX = (np.zeros(0, dtype=np.bool_), np.zeros((0, 3)), np.zeros(0))
@@ -777,6 +834,29 @@ def _filter_step(
         ct, st = cos_sin[0, row], cos_sin[1, row]
         T = correction[row]
         pose[row, 0], pose[row, 1], pose[row, 2] = _compose_row(T, ct, st, odo[row])
+
+
+@numba.njit(cache=True)
+def _smooth_rows(odo, filtered, gain, max_step, out_correction, out_cos_sin, pose):
+    """:class:`PoseEstimator`'s output, in place: per row the pose ``T_out ∘ odo`` moved the
+    fraction ``gain`` of the way to ``filtered`` (heading wrapped; the position step at most
+    ``max_step[0]`` m long, the heading's at most ``max_step[1]`` rad) into ``pose``, and
+    ``T_out`` (``out_correction``, ``out_cos_sin``) the rigid transform that gives it."""
+    for row in range(odo.shape[0]):
+        T, o = out_correction[row], odo[row]
+        y = _compose_row(T, out_cos_sin[0, row], out_cos_sin[1, row], o)
+        dx, dy = gain * (filtered[row, 0] - y[0]), gain * (filtered[row, 1] - y[1])
+        length = math.hypot(dx, dy)
+        if length > max_step[0]:
+            dx, dy = dx * (max_step[0] / length), dy * (max_step[0] / length)
+        dth = min(max(gain * _wrap(filtered[row, 2] - y[2]), -max_step[1]), max_step[1])
+        pose[row, 0], pose[row, 1], pose[row, 2] = y[0] + dx, y[1] + dy, y[2] + dth
+        th = T[2] + dth
+        c, s = math.cos(th), math.sin(th)
+        T[0] = pose[row, 0] - (c * o[0] - s * o[1])
+        T[1] = pose[row, 1] - (s * o[0] + c * o[1])
+        T[2] = th
+        out_cos_sin[0, row], out_cos_sin[1, row] = c, s
 
 
 @numba.njit(cache=True)

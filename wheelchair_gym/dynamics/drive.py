@@ -50,9 +50,24 @@ the wheel speed ``w`` while the play is closed):
    time is ``sqrt(2 b_l J_m / |T|)``. Approximation: while the play is open the plant still
    carries ``J_m`` on the wheel. With ``b_l = 0`` the stage is rigid: the wheel receives
    ``tau_net`` every step.
+8. Parking brake (addition, docs/robots.md §6.1), with :class:`BrakeParams`: a spring-applied,
+   power-released brake per wheel, engaged at reset (a chair starts parked). Released, it
+   engages once the wheel has stood still (``|w| < standstill_speed``) under a near-zero
+   command (``|tau_cmd| < command_threshold``) for ``engage_delay`` s without a break; engaged,
+   it releases once a drive command (``|tau_cmd| >= command_threshold``) has lasted
+   ``release_delay`` s, holding until then. It is decided from the step's inputs before items
+   1-7. The brake sits on the motor shaft: while it is engaged items 1-6 run (the current
+   builds during the release delay) but the brake takes the motor's torque, the gear side
+   stands with the wheel (the play frozen) and the wheel receives no drive torque; the brake
+   holds the wheel through the gear train, rigidly (the play's slack, at most ``b_l / 2``, and
+   a motor torque beyond ``H`` are not modelled). The step's holding torque ``H``
+   (:attr:`MotorDrive.brake_torque`, 0 while released) is what the backend applies to the
+   wheel as sticky friction: the torque that stops the wheel within the step, cancelling the
+   net torque on it, up to ``+-H``; beyond it the brake slips at ``H`` against the motion
+   (:func:`_brake_torques`; PyBullet: a velocity motor held at 0 with the force ``H``).
 
-Output: the step's wheel torque ``tau_w``, shape (n, 2). The two wheels of a robot share its
-battery; robots are independent. Everything is deterministic.
+Output: the step's wheel torque ``tau_w``, shape (n, 2), and the brake's holding torque. The two
+wheels of a robot share its battery; robots are independent. Everything is deterministic.
 """
 
 from __future__ import annotations
@@ -73,6 +88,8 @@ MAX_BACKLASH = 0.2
 """rad (11.5 deg); a larger play is taken for a unit error (degrees given as radians)."""
 MAX_CURRENT_LAG = 1.0
 """s; the driver's current loop is milliseconds, a second is a unit error."""
+MAX_BRAKE_DELAY = 5.0
+"""s; a brake's engage and release delays are tenths of a second, seconds are a unit error."""
 _SAG_PASSES = 3
 """Passes over the set of voltage-limited wheels when solving the battery sag."""
 
@@ -82,6 +99,34 @@ _NONNEGATIVE = (
     "viscous_friction",
     "rotor_inertia",
 )
+
+
+@dataclass(frozen=True, kw_only=True)
+class BrakeParams:
+    """One wheel's electromagnetic parking brake (module docstring item 8, docs/robots.md §6.1).
+
+    :param holding_torque: N m at the wheel, ``H``: the static torque it holds, and the kinetic
+        torque it slips at beyond that.
+    :param engage_delay: s the wheel must stand still under a near-zero command before the
+        brake engages.
+    :param release_delay: s a drive command must last before the brake lets go (the controller
+        building current and lifting the armature; the brake holds meanwhile).
+    :param standstill_speed: rad/s, ``|w|`` below which the wheel counts as standing still.
+    :param command_threshold: N m at the wheel, ``|tau_cmd|`` from which a command drives.
+    """
+
+    holding_torque: float
+    engage_delay: float
+    release_delay: float
+    standstill_speed: float
+    command_threshold: float
+
+    def __post_init__(self) -> None:
+        for name in ("holding_torque", "standstill_speed", "command_threshold"):
+            object.__setattr__(self, name, positive(f"BrakeParams.{name}", getattr(self, name)))
+        for name in ("engage_delay", "release_delay"):
+            value = number(f"BrakeParams.{name} (s)", getattr(self, name), 0.0, MAX_BRAKE_DELAY)
+            object.__setattr__(self, name, value)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -103,6 +148,7 @@ class DriveParams:
     :param rotor_inertia: kg m^2, ``J_m``, the motor rotor's (and pinion's) inertia reflected at
         the wheel, ``J_rotor N^2``: the inertia that crosses the play. Needed (> 0) only when
         ``backlash > 0``; it must be smaller than the inertia the plant gives the wheel.
+    :param brake: the wheel's parking brake, or None (freewheels at a zero command).
     """
 
     motor: MotorParams
@@ -112,10 +158,13 @@ class DriveParams:
     coulomb_friction: float
     viscous_friction: float
     rotor_inertia: float
+    brake: BrakeParams | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.motor, MotorParams):
             raise ValueError(f"DriveParams.motor must be a MotorParams, got {self.motor!r}")
+        if self.brake is not None and not isinstance(self.brake, BrakeParams):
+            raise ValueError(f"DriveParams.brake must be a BrakeParams or None, got {self.brake!r}")
         for name in _NONNEGATIVE:
             value = number(f"DriveParams.{name}", getattr(self, name), 0.0)
             object.__setattr__(self, name, value)
@@ -242,12 +291,13 @@ class MotorDrive:
     torque, for ``n`` robots x 2 wheels (the module docstring has the model).
 
     State per wheel: the current ``i``, the gear side's position in the play ``delta`` and its
-    speed ``w_g``, the engaged flank; per robot, the battery voltage. ``reset(rows, rng)``
-    starts the robots ``rows`` at rest: zero current, battery at its nominal voltage, the gear
-    **centred in the play** (an unknown position's mean, so the first torque of an episode
-    waits for half the play) and its speed taken from the first ``wheel_speed`` it sees; it may
-    give them their own parameters for the episode (drawn by the caller). ``rng`` is unused;
-    the drive is deterministic.
+    speed ``w_g``, the engaged flank, the parking brake's state and timer; per robot, the
+    battery voltage. ``reset(rows, rng)`` starts the robots ``rows`` at rest: zero current,
+    battery at its nominal voltage, the gear **centred in the play** (an unknown position's
+    mean, so the first torque of an episode waits for half the play) and its speed taken from
+    the first ``wheel_speed`` it sees, the brakes (where fitted) engaged; it may give them their
+    own parameters for the episode (drawn by the caller). ``rng`` is unused; the drive is
+    deterministic.
     """
 
     def __init__(self, params: DriveParams, n: int) -> None:
@@ -269,6 +319,11 @@ class MotorDrive:
         self._fc = np.empty(self.n)
         self._bv = np.empty(self.n)
         self._h = np.empty(self.n)
+        self._hold = np.empty(self.n)
+        self._engage = np.empty(self.n)
+        self._release = np.empty(self.n)
+        self._still = np.empty(self.n)
+        self._idle = np.empty(self.n)
         self._set_params(np.arange(self.n), [params] * self.n)
         self._i = np.zeros(self._shape)
         self._vb = np.full(self.n, self._v)
@@ -277,6 +332,9 @@ class MotorDrive:
         self._flank = np.zeros(self._shape)
         self._impact = np.zeros(self._shape, dtype=bool)
         self._fresh = np.ones(self.n, dtype=bool)
+        self._brake = np.repeat((self._hold > 0)[:, None], 2, axis=1)
+        self._brake_timer = np.zeros(self._shape)
+        self._holding = np.zeros(self._shape)
 
     def _set_params(self, rows: np.ndarray, params: Sequence[DriveParams]) -> None:
         """Per-robot parameters of ``rows`` (the motor and the rotor inertia are shared)."""
@@ -291,8 +349,21 @@ class MotorDrive:
             self._fc[i] = p.coulomb_friction
             self._bv[i] = p.viscous_friction
             self._h[i] = 0.5 * p.backlash
+            self._set_brake(i, p.brake)
         self._sag = self._rb / self._r
         self._dt = math.nan  # the lag's decay is recomputed at the next step
+
+    def _set_brake(self, row: int, brake: BrakeParams | None) -> None:
+        """Robot ``row``'s parking-brake parameters (none fitted: a holding torque of 0)."""
+        if brake is None:
+            self._hold[row] = self._engage[row] = self._release[row] = 0.0
+            self._still[row] = self._idle[row] = 0.0
+            return
+        self._hold[row] = brake.holding_torque
+        self._engage[row] = brake.engage_delay
+        self._release[row] = brake.release_delay
+        self._still[row] = brake.standstill_speed
+        self._idle[row] = brake.command_threshold
 
     def reset(
         self,
@@ -301,8 +372,9 @@ class MotorDrive:
         params: Sequence[DriveParams] | None = None,
     ) -> None:
         """Start new episodes for the robots ``rows`` (indices, mask or slice; all by default):
-        zero current, nominal battery voltage, gear centred in the play and not engaged. With
-        ``params`` (one per row) those robots get their own drive for the episode."""
+        zero current, nominal battery voltage, gear centred in the play and not engaged, brakes
+        (where fitted) engaged. With ``params`` (one per row) those robots get their own drive
+        for the episode."""
         if params is not None:
             self._set_params(np.arange(self.n)[rows], params)
         self._i[rows] = 0.0
@@ -312,6 +384,9 @@ class MotorDrive:
         self._flank[rows] = 0.0
         self._impact[rows] = False
         self._fresh[rows] = True
+        self._brake[rows] = (self._hold[rows] > 0)[:, None]
+        self._brake_timer[rows] = 0.0
+        self._holding[rows] = 0.0
 
     @property
     def current(self) -> np.ndarray:
@@ -329,6 +404,19 @@ class MotorDrive:
         (read-only)."""
         return _read_only(self._delta)
 
+    @property
+    def brake_engaged(self) -> np.ndarray:
+        """Whether each wheel's parking brake is engaged (holding; during the release delay
+        too) after the last step, (n, 2) bool (read-only; docs/robots.md §6.1)."""
+        return _read_only(self._brake)
+
+    @property
+    def brake_torque(self) -> np.ndarray:
+        """The holding torque ``H`` each wheel's brake offers over the last step, (n, 2), N m
+        (0 while released; read-only): the backend applies it as sticky friction
+        (module docstring item 8)."""
+        return _read_only(self._holding)
+
     def _set_dt(self, dt: float) -> None:
         dt = positive("dt", dt)
         self._dt = dt
@@ -344,7 +432,8 @@ class MotorDrive:
         the step). ValueError for a wrong shape or a non-finite input (the state is unchanged).
 
         The arithmetic runs in one compiled loop over the robots (:func:`_drive_step`, the
-        module docstring's items 1-7 in order)."""
+        module docstring's item 8, then items 1-7 in order); the brake's holding torque is in
+        :attr:`brake_torque` afterwards."""
         cmd = np.asarray(torque_cmd, dtype=float)
         w = np.asarray(wheel_speed, dtype=float)
         if cmd.shape != self._shape or w.shape != self._shape:
@@ -385,7 +474,9 @@ class MotorDrive:
         return (
             self._i, self._vb, self._delta, self._gear, self._flank, self._impact, self._fresh,
             self._decay, self._rb, self._sag, self._fc, self._bv, self._h, self._k, self._imax,
-            self._v, self._r, self._ken, self._jm_dt, self._dt_jm, self._dt2_jm,
+            self._v, self._r, self._ken, self._jm_dt, self._dt_jm, self._dt2_jm, self._brake,
+            self._brake_timer, self._holding, self._hold, self._engage, self._release, self._still,
+            self._idle, dt,
         )  # fmt: skip
 
 
@@ -403,11 +494,12 @@ def _sag_root(v, sag, four_rb, limited0, limited1, s0, s1, p0, p1):
 @numba.njit(cache=True)
 def _drive_step(
     cmd, w, out, i_state, vb_state, delta, gear, flank, impact, fresh, decay, rb, sag, fc, bv,
-    half_play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm,
+    half_play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm, brake, timer, holding, hold, engage,
+    release, still, idle, dt,
 ):  # fmt: skip
-    """One step of the drive of every robot (module docstring, items 1-7); the state arrays
-    are updated in place and the wheel torques written to ``out``. False (nothing changed) when
-    an input is not finite."""
+    """One step of the drive of every robot (module docstring, item 8 then items 1-7); the
+    state arrays are updated in place, the wheel torques written to ``out`` and the brakes'
+    holding torques to ``holding``. False (nothing changed) when an input is not finite."""
     n = cmd.shape[0]
     for row in range(n):
         for j in range(2):
@@ -420,6 +512,11 @@ def _drive_step(
         if fresh[row]:
             gear[row, 0], gear[row, 1] = w[row, 0], w[row, 1]
             fresh[row] = False
+        if hold[row] > 0.0:
+            _brake_step(cmd[row], w[row], brake[row], timer[row], engage[row], release[row],
+                        still[row], idle[row], dt)  # fmt: skip
+            holding[row, 0] = hold[row] if brake[row, 0] else 0.0
+            holding[row, 1] = hold[row] if brake[row, 1] else 0.0
         h = half_play[row]
         for j in range(2):
             engaged = flank[row, j] != 0.0
@@ -454,6 +551,10 @@ def _drive_step(
             i_state[row, j] = i
             # 5-6: torque through the gearbox, drivetrain friction
             tau = k * i - (fc[row] * math.tanh(wg[j] / FRICTION_SPEED) + bv[row] * wg[j])
+            if holding[row, j] > 0.0:  # 8: the brake takes it, the gear side stands with the wheel
+                gear[row, j] = w[row, j]
+                out[row, j] = 0.0
+                continue
             if h == 0.0:
                 out[row, j] = tau
                 continue
@@ -476,6 +577,62 @@ def _drive_step(
             impact[row, j] = hit
             out[row, j] = tau if holds else (push if hit else 0.0)
     return True
+
+
+@numba.njit(cache=True)
+def _brake_step(cmd, w, brake, timer, engage, release, still, idle, dt):
+    """One step of one robot's two brake state machines (module docstring item 8): ``brake``
+    (engaged) flips at the first step its condition has lasted the delay before (to the
+    nearest step); ``timer``, s that condition has lasted, counts up to it. Both in place."""
+    for j in range(2):
+        driving = abs(cmd[j]) >= idle
+        if brake[j]:
+            change, delay = driving, release
+        else:
+            change, delay = not driving and abs(w[j]) < still, engage
+        if not change:
+            timer[j] = 0.0
+        elif timer[j] >= delay - 0.5 * dt:
+            brake[j] = not brake[j]
+            timer[j] = 0.0
+        else:
+            timer[j] += dt
+
+
+@numba.njit(cache=True)
+def _brake_torques(a00, a01, a11, c0, c1, h0, h1):
+    """The two brake torques ``b`` of a robot, ``|b_j| <= h_j`` (``h_j = 0``: wheel ``j``
+    unbraked), that bring its wheel accelerations ``a + A b`` nearest to the ones that stop
+    the wheels within the step, ``c = -w / dt - a`` (``a`` the wheels' accelerations without
+    the brakes, ``A = [[a00, a01], [a01, a11]]`` the wheels' inverse inertia, symmetric positive
+    definite): the box-constrained ``min 1/2 b'Ab - b'c``, solved exactly (module docstring
+    item 8, docs/robots.md §6.1). Both free if that fits; else the first candidate with one
+    wheel at a bound and the other's best answer to it that meets the bound wheel's optimality
+    condition (one of them does; the last is taken as it is, for rounding)."""
+    if h0 > 0.0 and h1 > 0.0:
+        det = a00 * a11 - a01 * a01
+        b0 = (a11 * c0 - a01 * c1) / det
+        b1 = (a00 * c1 - a01 * c0) / det
+        if abs(b0) <= h0 and abs(b1) <= h1:
+            return b0, b1
+    for side in (1.0, -1.0):
+        b0, b1, ok = _at_bound(a00, a01, a11, c0, c1, h0, h1, side)
+        if ok:
+            return b0, b1
+        b1, b0, ok = _at_bound(a11, a01, a00, c1, c0, h1, h0, side)
+        if ok:
+            return b0, b1
+    return b0, b1
+
+
+@numba.njit(cache=True)
+def _at_bound(akk, ako, aoo, ck, co, hk, ho, side):
+    """:func:`_brake_torques`' candidate with wheel ``k`` at ``side * hk`` and the other at its
+    clipped best answer: ``(b_k, b_o, optimal)``, optimal when the pull on ``b_k`` points out
+    of the box (or ``hk = 0``)."""
+    bk = side * hk
+    bo = min(max((co - ako * bk) / aoo, -ho), ho)
+    return bk, bo, hk == 0.0 or side * (ck - akk * bk - ako * bo) >= 0.0
 
 
 def _read_only(a: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from wheelchair_gym.dynamics.casters import CasterDrag, _caster_step
-from wheelchair_gym.dynamics.drive import MotorDrive, _drive_step
+from wheelchair_gym.dynamics.drive import MotorDrive, _brake_torques, _drive_step
 from wheelchair_gym.dynamics.model import (
     AnalyticPlant,
     DDMRModel,
@@ -42,7 +42,9 @@ class PlantState:
     (``plant="real"``) also ``wheel_angles`` (n, 2) rad since the reset, ``wheel_torque``
     (n, 2) the mean torque the drive delivered over the control step, and ``tilt`` (n,) rad,
     the largest of |roll|, the nose-down pitch and the nose-up pitch beyond the anti-tip
-    rollers' rest pitch (0 without rollers)."""
+    rollers' rest pitch (0 without rollers), and ``brake`` (n, 2) bool, whether each wheel's
+    parking brake is engaged after the step (docs/robots.md §6.1; ``wheel_torque`` leaves out
+    the brake's torque)."""
 
     pose: np.ndarray
     qd: np.ndarray
@@ -52,6 +54,7 @@ class PlantState:
     wheel_angles: np.ndarray | None = None
     wheel_torque: np.ndarray | None = None
     tilt: np.ndarray | None = None
+    brake: np.ndarray | None = None
 
 
 class Backend(Protocol):
@@ -83,7 +86,8 @@ class AnalyticBackend:
     frame), and each robot's episode time ``t`` (n,) at the step's start, at which the optional
     sinusoidal ``disturbance`` (a generalised force, thesis 4.5.2) is evaluated. With a
     ``drive`` the wheels get what the motor drive delivers, recomputed every RK4 substep from
-    the substep's wheel speeds (docs/equations.md §8); with ``casters`` (the real plant, with a
+    the substep's wheel speeds (docs/equations.md §8), an engaged parking brake as sticky
+    friction (docs/robots.md §6.1); with ``casters`` (the real plant, with a
     drive) the lumped swivel and scrub resistance of :class:`CasterDrag` acts too, and
     ``anti_tip`` rollers close the support polygon of the stability margin.
     """
@@ -196,6 +200,7 @@ class AnalyticBackend:
             "wheel_angles": self.wheel_angles.copy(),
             "wheel_torque": self.wheel_torque.copy(),
             "tilt": np.zeros(self.n),
+            "brake": self.drive.brake_engaged.copy(),
         }
 
     def render(self, trajectory: Trajectory, t: float) -> np.ndarray:
@@ -218,15 +223,17 @@ def _drive_substeps(
     casters, plant, radius, half_track, qdd,
 ):  # fmt: skip
     """One control step of the real plant's substeps, compiled: per substep the motor drive at
-    the substep's wheel speeds, the casters' force held with the push over it, one RK4 step
-    (docs/equations.md §4, §8, §12), the wheel angles by the trapezoid rule. ``state``,
+    the substep's wheel speeds, the casters' force held with the push over it, the parking
+    brakes' torque (:func:`_brake_substep`), one RK4 step (docs/equations.md §4, §8, §12), the
+    wheel angles by the trapezoid rule. ``state``,
     ``wheel_angles`` and the drive's and casters' state advance in place; ``delivered`` gets the
     drive's summed torque, ``wheel`` the last substep's, ``held`` the last held force. False
     (at the substep reached) when the drive got a non-finite input. ``qdd`` gets ``q''`` at the
     end state under the last substep's forces (what the stability margin reads)."""
     # unpacked once: a call with a mixed tuple of arrays spread into it costs ~0.2 us (_rk4)
     i_s, vb_s, delta, gear, flank, impact, fresh, decay, rb, sag, fc, bv = drive[:12]
-    play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm = drive[12:]
+    play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm = drive[12:21]
+    brake, timer, holding, hold, engage, release, still, idle, dt = drive[21:]
     phi, y, x_s, d, c_torque, c_damping = casters
     spare, times, sine, m11, m12, m22, first_moment, p_radius, p_track, per_wheel, rolling = plant
     n = state.shape[0]
@@ -234,12 +241,14 @@ def _drive_substeps(
     after = np.empty((n, 2))
     force = np.empty((n, 2))
     caster = np.zeros((n, 2))
+    braked = np.empty((n, 2))
     _wheel_speeds(state[:, 3:5], radius, half_track, speeds)
     delivered[:] = 0.0
     for j in range(substeps):
         if not _drive_step(
             torque, speeds, wheel, i_s, vb_s, delta, gear, flank, impact, fresh, decay, rb, sag,
-            fc, bv, play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm,
+            fc, bv, play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm, brake, timer, holding, hold,
+            engage, release, still, idle, dt,
         ):  # fmt: skip
             return False
         if casters_on:
@@ -248,6 +257,10 @@ def _drive_substeps(
                 held[row, 0] = push[row, 0] + caster[row, 0]
                 held[row, 1] = push[row, 1] + caster[row, 1]
         _generalised_force(wheel, radius, half_track, force)
+        if holding.any():
+            _brake_substep(
+                state, j * h, h, force, held, plant, radius, half_track, speeds, holding, braked,
+            )  # fmt: skip
         _rk4(
             state, j * h, h, 1, force, held, spare, times, sine, m11, m12, m22, first_moment,
             p_radius, p_track, per_wheel, rolling,
@@ -266,6 +279,43 @@ def _drive_substeps(
     for row in range(n):
         qdd[row, 0], qdd[row, 1] = rates[row, 3], rates[row, 4]
     return True
+
+
+@numba.njit(cache=True)
+def _brake_substep(state, t, h, force, held, plant, radius, half_track, speeds, holding, braked):
+    """The parking brakes over one substep as sticky friction (docs/robots.md §6.1): for every
+    robot with a brake holding, the brake torques that stop its wheels within the substep, up to
+    the holding torque (:func:`_brake_torques`, from the wheels' accelerations ``G q''`` under
+    ``force`` and ``held`` at the substep's start and their inverse inertia ``G M^-1 G'``, ``G``
+    the wheel speeds' map of thesis 2.15), added to the generalised ``force`` in place;
+    ``braked`` is scratch space."""
+    spare, times, sine, m11, m12, m22, first_moment, p_radius, p_track, per_wheel, rolling = plant
+    rates = np.empty((state.shape[0], 5))
+    _rates(
+        state, rates, t, force, held, spare, times, sine, m11, m12, m22, first_moment, p_radius,
+        p_track, per_wheel, rolling,
+    )  # fmt: skip
+    for row in range(state.shape[0]):
+        braked[row, 0] = braked[row, 1] = 0.0
+        if holding[row, 0] == 0.0 and holding[row, 1] == 0.0:
+            continue
+        big_r, big_l = radius[row], half_track[row]
+        scale = (m11[row] * m22[row] - m12[row] * m12[row]) * big_r * big_r
+        common = (m22[row] + big_l * big_l * m11[row]) / scale
+        cross = 2.0 * big_l * m12[row] / scale
+        dv, dw = rates[row, 3], rates[row, 4]
+        need_r = -speeds[row, 0] / h - (dv + big_l * dw) / big_r
+        need_l = -speeds[row, 1] / h - (dv - big_l * dw) / big_r
+        b_r, b_l = _brake_torques(
+            common - cross, (m22[row] - big_l * big_l * m11[row]) / scale, common + cross,
+            need_r, need_l, holding[row, 0], holding[row, 1],
+        )  # fmt: skip
+        braked[row, 0], braked[row, 1] = b_r, b_l
+    extra = np.empty_like(force)
+    _generalised_force(braked, radius, half_track, extra)
+    for row in range(state.shape[0]):
+        force[row, 0] += extra[row, 0]
+        force[row, 1] += extra[row, 1]
 
 
 @numba.njit(cache=True)

@@ -19,7 +19,8 @@ TIP_ANGLE = np.deg2rad(45.0)
 class PybulletBackend:
     """One robot; ``step`` applies the torques and pushes for ``substeps`` physics steps. With a
     ``drive`` the wheels get what the motor drive delivers, recomputed every physics step from
-    the wheels' speeds (docs/equations.md §8)."""
+    the wheels' speeds (docs/equations.md §8), and its parking brakes' holding torque, passed to
+    the world when it changes (docs/robots.md §6.1)."""
 
     n = 1
 
@@ -27,6 +28,7 @@ class PybulletBackend:
         self.cfg, self.drive = cfg, drive
         self.substeps = cfg.substeps
         self.wheel_torque = np.zeros((1, 2))
+        self.brake = np.zeros(2)  # the holding torques the world applies
         anti_tip = cfg.real_plant_resolved.anti_tip if cfg.plant == "real" else None
         # nose-up pitch that is no tip: resting on the anti-tip rollers
         self.rest_pitch = (
@@ -54,6 +56,7 @@ class PybulletBackend:
         if self.drive is not None:
             self.drive.reset(rows, params=None if plants is None else [plants[0].drive])
             self.wheel_torque[:] = 0.0
+            self.brake = np.zeros(2)  # as the world's reset leaves them
 
     def step(self, torque: np.ndarray, push: np.ndarray, t: np.ndarray) -> None:
         pushing = bool(push[0, 0] or push[0, 1])
@@ -68,13 +71,17 @@ class PybulletBackend:
         right = left = 0.0  # the delivered torques summed over the substeps
         world = self.world
         drive = self.drive.stepper(torque, 1.0 / self.cfg.physics_rate)
+        holding = self.drive.brake_torque[0]
         for _ in range(self.substeps):
             wheel = drive(world.drive_wheel_speeds()[None])[0]
             right += wheel[0]
             left += wheel[1]
             if pushing:
                 world.apply_push(force)
-            world.step(wheel)  # the drive's output is finite for finite inputs
+            brake = None
+            if (holding != self.brake).any():
+                brake = self.brake = holding.copy()
+            world.step(wheel, brake)  # the drive's output is finite for finite inputs
         self.wheel_torque = np.array([[right, left]]) / self.substeps
 
     def true_state(self) -> PlantState:
@@ -91,6 +98,7 @@ class PybulletBackend:
                     "wheel_angles": np.asarray(s.wheel_angles, dtype=float)[None],
                     "wheel_torque": self.wheel_torque.copy(),
                     "tilt": np.array([max(abs(s.roll), s.pitch, -s.pitch - self.rest_pitch)]),
+                    "brake": self.drive.brake_engaged.copy(),
                 }
                 if self.drive is not None
                 else {}

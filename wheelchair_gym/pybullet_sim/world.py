@@ -404,10 +404,13 @@ class PybulletWorld:
             raise ValueError(f"force_world must be 3 finite numbers, got {force_world!r}")
         self._push = (f.tolist(), self.composite_cog().tolist())
 
-    def step(self, torque: np.ndarray | None = None) -> None:
+    def step(self, torque: np.ndarray | None = None, brake: np.ndarray | None = None) -> None:
         """Advance the physics by one ``physics_dt``; ``torque``, if given, replaces the held
         command first (a finite float (2,) array the caller vouches for, e.g. a motor drive's
-        output).
+        output). ``brake``, if given, sets the drive wheels' parking-brake holding torques
+        ``[right, left]`` (N m, >= 0), held until the next: a velocity motor held at 0 with that
+        force, which PyBullet's solver treats as sticky friction (docs/robots.md §6.1); the
+        reset leaves them at 0.
 
         One joint-state read and one contact read per step serve the rolling resistance, the
         casters' swivel resistance, :meth:`drive_wheel_speeds` and :meth:`state`
@@ -417,6 +420,11 @@ class PybulletWorld:
             self._not_ready()
         if torque is not None:
             self._torque = torque
+        if brake is not None:
+            self._set_motors(
+                rid, self._drive, p.VELOCITY_CONTROL, targetVelocities=[0.0, 0.0],
+                forces=[float(brake[0]), float(brake[1])],
+            )  # fmt: skip
         joints = self._rolling_joints
         if self._crr > 0.0 or self._swivel_resists:
             normal = [0.0] * len(joints)
