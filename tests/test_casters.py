@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wheelchair_gym.dynamics.casters import SWIVEL_EPS, CasterDrag
+from wheelchair_gym.dynamics.casters import SWIVEL_EPS, CasterDrag, scrub_share
 from wheelchair_gym.robots import LAB_DDMR, POWER_WHEELCHAIR
 
 CHAIR = POWER_WHEELCHAIR.params
@@ -55,11 +55,21 @@ def test_in_a_steady_turn_the_casters_settle_and_the_resistance_vanishes():
     assert np.all(drag.phi > 0)
 
 
-def test_scrub_adds_two_thirds_mu_a_n():
+def test_scrub_at_standstill_is_two_thirds_mu_a_n():
     body = CHAIR.rigid_body(POWER_WHEELCHAIR.payload_range.nominal)
     load = body.mass * 9.81 * body.cog_x / CHAIR.caster_x / 2
     drag = _casters(friction=0.5, scrub=0.0125)
-    assert drag.torque[0, 0] == pytest.approx(0.5 + 2 / 3 * 0.8 * 0.0125 * load)
+    assert drag.torque[0, 0] == pytest.approx(0.5)
+    assert drag.scrub[0, 0] == pytest.approx(2 / 3 * 0.8 * 0.0125 * load)
+
+
+def test_a_rolling_patch_keeps_a_share_of_the_scrub_that_falls_with_speed():
+    assert scrub_share(0.0, 0.0) == pytest.approx(1.0)  # at rest: the whole scrub
+    assert scrub_share(0.01, 0.0) == pytest.approx(1.0)  # pivoting on the spot
+    assert scrub_share(0.0, 1.0) == pytest.approx(1e-3, rel=1e-3)  # rolling at 1 m/s
+    shares = [scrub_share(0.01, speed) for speed in (0.01, 0.1, 1.0)]
+    assert shares[0] > shares[1] > shares[2]
+    assert shares[2] == pytest.approx(0.01, rel=0.01)  # the turn-slip limit s / V
 
 
 def test_a_point_caster_is_refused():

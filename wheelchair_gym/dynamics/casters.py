@@ -9,8 +9,10 @@ velocity ``u = (v - w y_c, w x_s)`` (body frame):
     phi' = (-u_x sin phi + u_y cos phi) / d - w.
 
 The swivel resists turning with ``R = T tanh(phi' / SWIVEL_EPS) + c phi'``, ``T`` the Coulomb
-friction plus the scrub torque ``(2/3) mu a N`` (``N`` the caster's static load), ``c`` the
-viscous damping: the torques the PyBullet world applies on the swivel joint. The massless fork's
+friction plus the scrub torque ``kappa (2/3) mu a N`` (``N`` the caster's static load), ``c`` the
+viscous damping: the torques the PyBullet world applies on the swivel joint. ``kappa`` is the
+share of the standstill scrub a rolling patch keeps (:func:`scrub_share`, with the wheel's
+rolling speed ``u_x cos phi + u_y sin phi``). The massless fork's
 moment balance about the axis gives the floor's side force on the wheel, ``F = -R / d`` along
 ``n = (-sin phi, cos phi)``; the body receives ``F n`` at the axis and the reaction ``+R``, so the
 generalised force on the body (along the heading, moment about the axle midpoint) is
@@ -30,9 +32,25 @@ import numpy as np
 
 from wheelchair_gym.dynamics.params import GRAVITY, RigidBody, RobotParams
 
+SCRUB_SLIP_FLOOR = 1e-3
+"""m/s; the slip speed below which a patch counts as at rest in :func:`scrub_share`."""
 SWIVEL_EPS = 0.05
 """rad/s; the swivel's Coulomb friction is ``T tanh(phi' / SWIVEL_EPS)`` (explicit integration
 at 1 ms stays stable for the chair's casters down to about 0.012 rad/s)."""
+
+
+@numba.njit(cache=True)
+def scrub_share(spin: float, rolling: float) -> float:
+    """The share of the standstill scrub torque ``(2/3) mu N a`` that a caster's contact patch
+    resists swivelling with (docs/equations.md §12): ``sqrt(s^2 + e^2) / sqrt(s^2 + V^2 + e^2)``
+    for the spin's slip speed at the patch's rim ``s = phi' a`` and the wheel's rolling speed
+    ``V`` (m/s; ``e`` = :data:`SCRUB_SLIP_FLOOR`). At rest the patch pivots on the floor and
+    resists with the whole scrub (share 1); a rolling wheel renews its patch, which builds only
+    the deflection of its transit, so the spin moment falls with ``s / V`` (the turn-slip limit
+    of the brush model, Pacejka, *Tire and Vehicle Dynamics*, ch. 3): 0.1 % at 1 m/s for a
+    patch at rest on the swivel."""
+    s2 = spin * spin + SCRUB_SLIP_FLOOR * SCRUB_SLIP_FLOOR
+    return math.sqrt(s2 / (s2 + rolling * rolling))
 
 
 class CasterDrag:
@@ -52,6 +70,8 @@ class CasterDrag:
         self.caster_x = robot.caster_x
         self.phi = np.zeros((n, len(self.y)))
         self.torque = np.zeros((n, 1))
+        self.scrub = np.zeros((n, 1))
+        self.patch = np.zeros((n, 1))
         self.damping = np.zeros((n, 1))
 
     def reset(
@@ -63,11 +83,13 @@ class CasterDrag:
         damping: np.ndarray,
         scrub_radius: np.ndarray,
     ) -> None:
-        """Start episodes for ``rows``: their bodies' static caster load sets the scrub torque
-        ``(2/3) friction scrub_radius N`` added to ``swivel_friction`` (N m)."""
+        """Start episodes for ``rows``: their bodies' static caster load sets the standstill
+        scrub torque ``(2/3) friction scrub_radius N`` beside ``swivel_friction`` (N m)."""
         load = np.array([b.mass * GRAVITY * b.cog_x / self.caster_x for b in bodies]) / len(self.y)
         scrub = 2.0 / 3.0 * np.asarray(friction) * np.asarray(scrub_radius) * load
-        self.torque[rows, 0] = np.asarray(swivel_friction) + scrub
+        self.torque[rows, 0] = swivel_friction
+        self.scrub[rows, 0] = scrub
+        self.patch[rows, 0] = scrub_radius
         self.damping[rows, 0] = damping
         self.phi[rows] = 0.0
 
@@ -84,11 +106,14 @@ class CasterDrag:
     def kernel_args(self) -> tuple:
         """What :func:`_caster_step` takes after ``v, w, h, out`` (a compiled caller that steps
         the casters itself, e.g. the analytic backend)."""
-        return self.phi, self.y, self.x, self.d, self.torque[:, 0], self.damping[:, 0]
+        return (
+            self.phi, self.y, self.x, self.d, self.torque[:, 0], self.scrub[:, 0],
+            self.patch[:, 0], self.damping[:, 0],
+        )  # fmt: skip
 
 
 @numba.njit(cache=True)
-def _caster_step(v, w, h, out, phi, y, x_s, d, torque, damping):
+def _caster_step(v, w, h, out, phi, y, x_s, d, torque, scrub, patch, damping):
     """The module docstring's force and Euler step of ``phi`` for every robot and caster."""
     for row in range(phi.shape[0]):
         force = 0.0
@@ -99,7 +124,9 @@ def _caster_step(v, w, h, out, phi, y, x_s, d, torque, damping):
             ux = v[row] - w[row] * y[c]
             uy = w[row] * x_s
             rate = (uy * cos_p - ux * sin_p) / d - w[row]
-            resist = torque[row] * math.tanh(rate / SWIVEL_EPS) + damping[row] * rate
+            share = scrub_share(rate * patch[row], ux * cos_p + uy * sin_p)
+            coulomb = torque[row] + scrub[row] * share
+            resist = coulomb * math.tanh(rate / SWIVEL_EPS) + damping[row] * rate
             force += resist * sin_p / d
             moment += resist * (1.0 - (x_s * cos_p + y[c] * sin_p) / d)
             p += h * rate

@@ -213,7 +213,9 @@ class AnalyticBackend:
         """Nothing to release."""
 
 
-_NO_CASTERS = (np.zeros((0, 0)), np.zeros(0), 0.0, 1.0, np.zeros(0), np.zeros(0))
+_NO_CASTERS = (
+    np.zeros((0, 0)), np.zeros(0), 0.0, 1.0, np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0)
+)  # fmt: skip
 """Placeholder arguments of :func:`_caster_step` for a backend without casters."""
 
 
@@ -234,7 +236,7 @@ def _drive_substeps(
     i_s, vb_s, delta, gear, flank, impact, fresh, decay, rb, sag, fc, bv = drive[:12]
     play, k, imax, v, r, ken, jm_dt, dt_jm, dt2_jm = drive[12:21]
     brake, timer, holding, hold, engage, release, still, idle, dt = drive[21:]
-    phi, y, x_s, d, c_torque, c_damping = casters
+    phi, y, x_s, d, c_torque, c_scrub, c_patch, c_damping = casters
     spare, times, sine, m11, m12, m22, first_moment, p_radius, p_track, per_wheel, rolling = plant
     n = state.shape[0]
     speeds = np.empty((n, 2))
@@ -252,7 +254,10 @@ def _drive_substeps(
         ):  # fmt: skip
             return False
         if casters_on:
-            _caster_step(state[:, 3], state[:, 4], h, caster, phi, y, x_s, d, c_torque, c_damping)
+            _caster_step(
+                state[:, 3], state[:, 4], h, caster, phi, y, x_s, d, c_torque, c_scrub, c_patch,
+                c_damping,
+            )  # fmt: skip
             for row in range(n):
                 held[row, 0] = push[row, 0] + caster[row, 0]
                 held[row, 1] = push[row, 1] + caster[row, 1]

@@ -26,6 +26,7 @@ import numpy as np
 import pybullet as p
 from pybullet_utils import bullet_client
 
+from wheelchair_gym.dynamics.casters import scrub_share
 from wheelchair_gym.dynamics.model import ROLLING_RESISTANCE
 from wheelchair_gym.dynamics.params import GRAVITY, AntiTip, Payload, RobotParams
 from wheelchair_gym.dynamics.stability import force_angle_margin
@@ -309,6 +310,7 @@ class PybulletWorld:
                 )
         self._swivel_friction = float(caster_friction)
         self._scrub = 2.0 / 3.0 * floor_friction * caster_scrub  # x N: the scrub torque
+        self._patch = float(caster_scrub)
         self._swivel_resists = caster_friction > 0 or caster_scrub > 0
         self._crr = float(rolling_resistance)
         self._torque = np.zeros(2)
@@ -346,6 +348,8 @@ class PybulletWorld:
         self._rolling_joints = self._drive + casters
         names = {j: name for name, j in by_name.items()}
         self._swivels = [by_name[names[j].replace("_axle", "_swivel")] for j in casters]
+        self._read_joints = self._rolling_joints + self._swivels
+        self._n_rolling = len(self._rolling_joints)
         radii = [self.robot.wheel_radius] * 2
         for j in casters:
             shape = c.getCollisionShapeData(rid, j)[0]
@@ -435,9 +439,14 @@ class PybulletWorld:
                     normal[k] += cp[9]
         if self._swivel_resists:  # a velocity motor held at 0 with a bounded force: Coulomb
             friction, scrub = self._swivel_friction, self._scrub
+            rolling = self._joint_states()[2:]
+            kappa = [
+                scrub_share(swivel[1] * self._patch, axle[1] * r)
+                for swivel, axle, r in zip(self._swivel_states(), rolling, self._radii[2:])
+            ]
             self._set_motors(
                 rid, self._swivels, p.VELOCITY_CONTROL, targetVelocities=self._swivel_zero,
-                forces=[friction + scrub * n for n in normal[2:]],
+                forces=[friction + scrub * n * k for n, k in zip(normal[2:], kappa)],
             )  # fmt: skip
         tau_r, tau_l = float(self._torque[0]), float(self._torque[1])
         if self._crr > 0.0:
@@ -470,11 +479,19 @@ class PybulletWorld:
 
     def _joint_states(self) -> list:
         """``getJointStates`` of the drive wheels and caster axles (in that order), read once
-        per physics step."""
+        per physics step together with the swivels'."""
         if self._joints_read != self._steps:
-            self._joints = self._get_joint_states(self._robot_id, self._rolling_joints)
+            states = self._get_joint_states(self._robot_id, self._read_joints)
+            self._joints, self._swivel_joint_states = states[: self._n_rolling], states[
+                self._n_rolling :
+            ]
             self._joints_read = self._steps
         return self._joints
+
+    def _swivel_states(self) -> list:
+        """``getJointStates`` of the caster swivels (read with :meth:`_joint_states`)."""
+        self._joint_states()
+        return self._swivel_joint_states
 
     def _contacts(self) -> tuple:
         """The robot's ground contacts after the last step, read once per physics step."""
