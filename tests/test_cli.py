@@ -51,7 +51,7 @@ def test_reproduce_writes_json_rows_and_figures(tmp_path):
         "--json",
         str(report),
         "--controllers",
-        "2tsm,ntsm",
+        "2tsm-thesis,ntsm",
         "--trajectories",
         "circle",
         "--duration",
@@ -60,7 +60,7 @@ def test_reproduce_writes_json_rows_and_figures(tmp_path):
     assert main(argv) == 0
     rows = json.loads(report.read_text())["rows"]
     assert [(r["controller"], r["trajectory"]) for r in rows] == [
-        ("2tsm", "circle"),
+        ("2tsm-thesis", "circle"),
         ("ntsm", "circle"),
     ]
     for row in rows:

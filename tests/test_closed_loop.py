@@ -14,7 +14,7 @@ GOLDEN = Path(__file__).parent / "golden" / "2tsm_circle_lab_ddmr.json"
 
 def golden_rollout():
     """Thesis scenario (3.5 kg 5 cm left, sinusoidal disturbance, 1 kHz) for 10 s."""
-    run, _ = run_thesis_controller("2tsm", "circle", ThesisScenario(), duration=10)
+    run, _ = run_thesis_controller("2tsm-thesis", "circle", ThesisScenario(), duration=10)
     return run
 
 
@@ -51,12 +51,14 @@ def test_2tsm_drives_velocity_error_to_near_zero_under_mismatch():
 
 
 def test_2tsm_beats_both_ntsm_in_iae():
-    rows, _ = reproduce_thesis(("2tsm", "ntsm", "ntsm-bl"), ("circle",), ThesisScenario(), 8.0)
+    rows, _ = reproduce_thesis(
+        ("2tsm-thesis", "ntsm", "ntsm-bl"), ("circle",), ThesisScenario(), 8.0
+    )
     by = {r["controller"]: r for r in rows}
     for other in ("ntsm", "ntsm-bl"):
-        assert by["2tsm"]["iae_v"] < by[other]["iae_v"]
-        assert by["2tsm"]["iae_w"] < by[other]["iae_w"]
-    assert by["2tsm"]["tv_torque"] < by["ntsm"]["tv_torque"] / 100
+        assert by["2tsm-thesis"]["iae_v"] < by[other]["iae_v"]
+        assert by["2tsm-thesis"]["iae_w"] < by[other]["iae_w"]
+    assert by["2tsm-thesis"]["tv_torque"] < by["ntsm"]["tv_torque"] / 100
 
 
 def test_reproduce_rejects_unknown_names_before_running():

@@ -2,12 +2,12 @@
 PyBullet calls) must leave them unchanged. ``python tests/test_golden_episodes.py --write PLANT``
 records a plant's golden file.
 
-- ``real``: recorded by the numpy implementation of the drive and the casters before they were
-  compiled. The compiled loops evaluate the same expressions in another order and with LLVM's
-  ``exp``/``tanh``/``sqrt`` instead of numpy's, so the records agree to rounding, not bit for
-  bit: within 1e-9 of each signal's largest magnitude over these 3 s (measured 1e-12 analytic,
-  1e-10 PyBullet; over 5 s the PyBullet gap grows to 8e-10 as the casters' stick-slip amplifies
-  the rounding).
+- ``real``: re-recorded when the real plant gained its parking brakes (the chair starts parked)
+  and its localisation a smoothed output (docs/robots.md §6.1, docs/architecture.md §1): both
+  change the episode on purpose. The tolerance, 1e-9 of each signal's largest magnitude over
+  these 3 s, is the one the compiled drive and casters were held to against their numpy
+  originals (they evaluate the same expressions in another order, with LLVM's
+  ``exp``/``tanh``/``sqrt``; measured 1e-12 analytic, 1e-10 PyBullet).
 - ``ideal``: recorded by the package before its task core was compiled (git ``3cc4fa4``). On the
   machine that recorded it the records are equal bit for bit (measured); the tolerance, 1e-12 of
   each signal's largest magnitude, leaves room for another CPU on which numpy dispatches other
@@ -45,12 +45,14 @@ CASES = {
 
 def record(plant: str, backend: str) -> dict[str, np.ndarray]:
     """The chair on the env's defaults of ``plant`` (every real-plant stage on, seed 0's
-    draws), 2TSM driving, 3 s."""
+    draws), the thesis' 2TSM driving (``2tsm-thesis``: its gains are the thesis', not tuned),
+    3 s."""
     keys = CASES[plant][1]
     env = gym.make(
         "wheelchair_gym/WheelchairTrackResidual-v0",
         backend=backend,
         plant=plant,
+        base_controller="2tsm-thesis",
         episode_length=3.0,
     )
     try:

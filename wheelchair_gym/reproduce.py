@@ -32,8 +32,11 @@ ENV_ID = "wheelchair_gym/DDMRTrack-v0"
 THESIS_TABLE: dict[str, dict[str, float]] = {
     "ntsm-bl": {"sse_v": 2e-3, "iae_v": 5e-2, "sse_w": -4e-2, "iae_w": 3.6e-2},
     "ntsm": {"sse_v": -1.2e-4, "iae_v": 2.09e-3, "sse_w": 1.07e-3, "iae_w": 8e-3},
-    "2tsm": {"sse_v": -2.7e-8, "iae_v": 1.6e-5, "sse_w": 9.6e-7, "iae_w": 1.37e-5},
+    "2tsm-thesis": {"sse_v": -2.7e-8, "iae_v": 1.6e-5, "sse_w": 9.6e-7, "iae_w": 1.37e-5},
 }
+THESIS_CONTROLLERS = ("pid", "lsm", "lsm-bl", "ntsm", "ntsm-bl", "2tsm-thesis")
+"""The comparison's controllers: the 2TSM as the thesis states it (``2tsm-thesis``), not the
+engineered ``2tsm`` (docs/baselines.md)."""
 THESIS_TRAJECTORIES: dict[str, dict] = {"circle": {"radius": 1.0}, "square": {"side": 1.0}}
 METRIC_NAMES = ("iae_v", "iae_w", "sse_v", "sse_w", "tv_torque")
 
@@ -157,7 +160,7 @@ def run_thesis_controller(
 
 
 def reproduce_thesis(
-    controllers: tuple[str, ...] = CONTROLLER_NAMES,
+    controllers: tuple[str, ...] = THESIS_CONTROLLERS,
     trajectories: tuple[str, ...] = tuple(THESIS_TRAJECTORIES),
     scenario: ThesisScenario | None = None,
     duration: float | None = None,

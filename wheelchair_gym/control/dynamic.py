@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from wheelchair_gym.control.differentiator import LevantDifferentiator
 from wheelchair_gym.control.surfaces import spow
 from wheelchair_gym.dynamics.model import DDMRModel, _coriolis, _multiply, _wheel_torque
 from wheelchair_gym.dynamics.params import RigidBody
@@ -130,6 +131,8 @@ class SlidingModeController(DynamicController):
     """
 
     integral_switching = False
+    needs_differentiator = False
+    """Whether the law needs ``q''`` from :class:`LevantDifferentiator` (its ``lipschitz``)."""
     memory = ("error_integral", "switching_torque", "surface")
 
     def __init__(
@@ -139,12 +142,48 @@ class SlidingModeController(DynamicController):
         dt: float,
         switching_gain: float | tuple[float, float],
         boundary_layer: float | None = None,
+        anti_windup: bool = True,
+        lipschitz: float | tuple[float, float] | None = None,
+        feedforward: float | None = None,
     ) -> None:
         self.switching_gain = _as_gain(switching_gain, "switching_gain")
         if boundary_layer is not None and not (np.isfinite(boundary_layer) and boundary_layer > 0):
             raise ValueError(f"boundary_layer must be None or > 0, got {boundary_layer}")
+        if not isinstance(anti_windup, bool):
+            raise ValueError(f"anti_windup must be True or False, got {anti_windup!r}")
+        if feedforward is not None and not (np.isfinite(feedforward) and 0 < feedforward <= 1):
+            raise ValueError(
+                "feedforward must be None or the share (0, 1] of the torque limit that the "
+                f"command rate may take, got {feedforward!r}"
+            )
+        if self.needs_differentiator and lipschitz is None:
+            raise ValueError(f"{self.name} needs lipschitz, the bound on the jerk per channel")
         self.boundary_layer = boundary_layer
+        self.anti_windup = anti_windup
+        self.feedforward = feedforward
+        self.differentiator = None if lipschitz is None else LevantDifferentiator(dt, lipschitz)
         super().__init__(nominal, torque_limit, dt)
+
+    def reset(self, n: int = 1) -> None:
+        super().reset(n)
+        if self.differentiator is not None:
+            self.differentiator.reset(n)
+
+    def reset_where(self, mask: np.ndarray) -> None:
+        super().reset_where(mask)
+        if self.differentiator is not None:
+            self.differentiator.reset_where(mask)
+
+    def feasible(self, qdd_ref: np.ndarray) -> np.ndarray:
+        """``q''_r`` scaled down, direction kept, until its computed torque ``C^-1 M q''_r``
+        takes at most ``feedforward`` of the torque limit on either wheel (docs/baselines.md
+        §3); unchanged without ``feedforward``."""
+        if self.feedforward is None:
+            return qdd_ref
+        torque = self.model.wheel_torque(self.model.multiply(qdd_ref))
+        peak = np.abs(torque).max(axis=1, keepdims=True)
+        room = self.feedforward * self.torque_limit
+        return qdd_ref * np.minimum(1.0, room / np.maximum(peak, 1e-12))
 
     @abc.abstractmethod
     def law(
@@ -160,6 +199,9 @@ class SlidingModeController(DynamicController):
                     f"{name} must have shape ({n}, 2) or (1, 2) after reset({n}), got "
                     f"{np.shape(value)}"
                 )
+        if self.differentiator is not None:
+            self.differentiator(qd)  # q'' for the law; e' stays on the measured q' (no lag)
+        qdd_ref = self.feasible(qdd_ref)
         derror = qd - qd_ref
         psi, s = self.law(self.error_integral, derror, qd, qdd_ref)
         self.surface = s
@@ -168,7 +210,8 @@ class SlidingModeController(DynamicController):
         _sliding_mode_torque(
             *(np.ascontiguousarray(a, dtype=float) for a in (qd, qdd_ref, psi, s, derror)),
             self.switching_gain, 0.0 if self.boundary_layer is None else self.boundary_layer,
-            self.integral_switching, self.switching_torque, self.error_integral, self.dt,
+            self.integral_switching, self.anti_windup, self.switching_torque,
+            self.error_integral, self.dt,
             self.torque_limit, mdl.m11, mdl.m12, mdl.m22, mdl.first_moment, mdl.wheel_radius,
             mdl.half_track, torque, u_n, integral,
         )  # fmt: skip
@@ -178,14 +221,18 @@ class SlidingModeController(DynamicController):
 
 @numba.njit(cache=True)
 def _sliding_mode_torque(
-    qd, qdd_ref, psi, s, derror, gain, boundary, integral_switching, switching, integral, dt,
-    limit, m11, m12, m22, first_moment, radius, half_track, torque, u_n, new_integral,
+    qd, qdd_ref, psi, s, derror, gain, boundary, integral_switching, conditional, switching,
+    integral, dt, limit, m11, m12, m22, first_moment, radius, half_track, torque, u_n,
+    new_integral,
 ):  # fmt: skip
     """The module docstring's ``u = u_eq + u_n`` for every row, given ``psi`` and ``s``:
     ``u_eq = C^-1 (M (q''_r - psi) - V(q'))``, the push ``-C^-1 M K phi(s)`` (``phi = sign``, or
     ``sat(s / boundary)`` for ``boundary > 0``), ``u_n`` the push or, with
     ``integral_switching``, ``switching + dt push`` clamped so that ``u_eq + u_n`` stays within
-    the limit; the clipped ``torque``, ``u_n`` and the error integral ``integral + dt e'``."""
+    the limit; the clipped ``torque``, ``u_n`` and the error integral ``integral + dt e'``.
+    With ``conditional`` (docs/baselines.md §3): ``u_eq`` is held within the limit, ``u_n``
+    integrates only while that does not drive the torque deeper into saturation, and the error
+    integral stands still in a row with a saturated wheel."""
     n = torque.shape[0]
     accel, force, coriolis = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
     u_eq, phi, push = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
@@ -207,15 +254,26 @@ def _sliding_mode_torque(
     _multiply(phi, m11, m12, m22, force)
     _wheel_torque(force, radius, half_track, push)
     for row in range(n):
+        saturated = False
         for c in range(2):
             p = -push[row, c]
+            if conditional:
+                u_eq[row, c] = min(max(u_eq[row, c], -limit), limit)
             if integral_switching:
-                p = switching[min(row, switching.shape[0] - 1), c] + dt * p
+                held = switching[min(row, switching.shape[0] - 1), c]
+                p = held + dt * p
+                total = u_eq[row, c] + p
+                if conditional and abs(total) > limit and (p - held) * total > 0.0:
+                    p = held  # conditional integration: no deeper into saturation
                 p = min(max(p, -limit - u_eq[row, c]), limit - u_eq[row, c])
             u_n[row, c] = p
+            saturated = saturated or abs(u_eq[row, c] + p) >= limit
             torque[row, c] = min(max(u_eq[row, c] + p, -limit), limit)
-            e = min(row, integral.shape[0] - 1)
-            new_integral[row, c] = integral[e, c] + dt * derror[min(row, derror.shape[0] - 1), c]
+        for c in range(2):
+            e = integral[min(row, integral.shape[0] - 1), c]
+            if not (conditional and saturated):
+                e = e + dt * derror[min(row, derror.shape[0] - 1), c]
+            new_integral[row, c] = e
 
 
 class LSMController(SlidingModeController):
@@ -253,17 +311,17 @@ class NTSMController(SlidingModeController):
         return psi, error + spow(derror, self.ratio) / self.gamma
 
 
-class TwoTSMController(SlidingModeController):
-    """2TSM (thesis 4.9, sign corrected): ``s = e'' + g1 e'^a + g2 e^b``,
-    ``psi = g1 e'^a + g2 e^b``, ``du_n/dt = -C^-1 M K sign(s)``.
+class ThesisTwoTSMController(SlidingModeController):
+    """2TSM as the thesis states it (thesis 4.9, sign corrected; registered ``2tsm-thesis``):
+    ``s = e'' + g1 e'^a + g2 e^b``, ``psi = g1 e'^a + g2 e^b``, ``du_n/dt = -C^-1 M K sign(s)``.
 
     ``e'' = q'' - q''_r`` needs the measured acceleration; it is estimated by
     :class:`AccelerationEstimator` (backward difference of the measured velocities, optional
-    low-pass ``accel_filter_tau``). Thesis 4.4.2 gains are the defaults: g1 = 4, a = 3/5,
-    g2 = 3.49, b = 3/7.
+    low-pass ``accel_filter_tau``). No anti-windup beyond the clamp of ``u_n``. Thesis 4.4.2
+    gains are the defaults: g1 = 4, a = 3/5, g2 = 3.49, b = 3/7.
     """
 
-    name = "2tsm"
+    name = "2tsm-thesis"
     integral_switching = True
 
     def __init__(
@@ -295,24 +353,48 @@ class TwoTSMController(SlidingModeController):
         super().reset_where(mask)
         self.estimator.reset_where(mask)
 
+    def acceleration(self, qd: np.ndarray) -> np.ndarray:
+        """The estimate of ``q''`` in this period, from the measured ``qd``."""
+        return self.estimator(qd)
+
     def law(self, error, derror, qd, qdd_ref):
         psi = self.gamma1 * spow(derror, self.alpha) + self.gamma2 * spow(error, self.beta)
-        qdd = self.estimator(qd)
-        return psi, (qdd - qdd_ref) + psi
+        return psi, (self.acceleration(qd) - qdd_ref) + psi
+
+
+class TwoTSMController(ThesisTwoTSMController):
+    """2TSM as an engineer runs it on a real chair (registered ``2tsm``; docs/baselines.md §3):
+    the thesis law with ``q'`` and ``q''`` from :class:`LevantDifferentiator` on the encoder
+    counts (``lipschitz``, its bound on the jerk), conditional-integration anti-windup of the
+    switching integral and of the error integral, and the feedforward ``q''_r`` held to the
+    share ``feedforward`` of the torque limit.
+    """
+
+    name = "2tsm"
+    needs_differentiator = True
+
+    def __init__(self, *args, feedforward: float | None = 0.8, **kwargs) -> None:
+        super().__init__(*args, feedforward=feedforward, **kwargs)
+
+    def acceleration(self, qd: np.ndarray) -> np.ndarray:
+        return self.differentiator.acceleration
 
 
 class PIDController(DynamicController):
     """PID on the wheel angular velocities (the classical row of the comparison).
 
-    Per wheel ``tau = Kp e + Ki int e + Kd de/dt`` with ``e = phi'_ref - phi'`` from the inverse
-    kinematics (2.15). Default gains place the PI poles of each wheel, modelled as an inertia
-    ``J = R^2 (M11 + M22 / L^2) / 4`` (the mean of its forward and turning effective inertia), at
-    a double pole ``-bandwidth``: ``Kp = 2 J bw``, ``Ki = J bw^2``, ``Kd = 0``. The integral is
-    clamped so the output stays within the limit (no wind-up).
+    Per wheel ``tau = Kp e + Ki int e + Kd de_f/dt`` with ``e = phi'_ref - phi'`` from the inverse
+    kinematics (2.15) and ``e_f`` the error through a first-order low-pass of time constant
+    ``derivative_tau`` (the filtered derivative, exact discretisation). Default gains place the
+    PI poles of each wheel, modelled as an inertia ``J = R^2 (M11 + M22 / L^2) / 4`` (the mean of
+    its forward and turning effective inertia), at a double pole ``-bandwidth``:
+    ``Kp = 2 J bw``, ``Ki = J bw^2``, ``Kd = 0``. Anti-windup by conditional integration
+    (docs/baselines.md §3): the integral stands still while the output is saturated and the
+    error would drive it deeper, and it is clamped so that the output stays within the limit.
     """
 
     name = "pid"
-    memory = ("integral", "prev_error")
+    memory = ("integral", "filtered_error")
 
     def __init__(
         self,
@@ -323,9 +405,12 @@ class PIDController(DynamicController):
         kp: float | None = None,
         ki: float | None = None,
         kd: float = 0.0,
+        derivative_tau: float = 0.02,
     ) -> None:
         if not (np.isfinite(bandwidth) and bandwidth > 0):
             raise ValueError(f"bandwidth must be finite and > 0 rad/s, got {bandwidth}")
+        if not (np.isfinite(derivative_tau) and derivative_tau > 0):
+            raise ValueError(f"derivative_tau must be finite and > 0 s, got {derivative_tau}")
         model = DDMRModel.from_bodies(nominal)
         R, L = model.wheel_radius[0], model.half_track[0]
         inertia = R**2 * (model.m11[0] + model.m22[0] / L**2) / 4
@@ -336,6 +421,8 @@ class PIDController(DynamicController):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")
+        self.derivative_tau = derivative_tau
+        self._blend = 1.0 - np.exp(-dt / derivative_tau)
         super().__init__(nominal, torque_limit, dt)
 
     def reset(self, n: int = 1) -> None:
@@ -348,14 +435,17 @@ class PIDController(DynamicController):
 
     def __call__(self, qd: np.ndarray, qd_ref: np.ndarray, qdd_ref: np.ndarray) -> np.ndarray:
         error = self.model.wheel_speeds(qd_ref) - self.model.wheel_speeds(qd)
-        derivative = (error - self.prev_error) / self.dt
-        derivative[self._fresh] = 0.0
+        previous = np.where(self._fresh[:, None], error, self.filtered_error)
+        filtered = previous + self._blend * (error - previous)
+        derivative = (filtered - previous) / self.dt
         self._fresh[:] = False
-        self.prev_error = error
+        self.filtered_error = filtered
         pd = self.kp * error + self.kd * derivative
-        integral = self.integral + self.dt * error
+        lim = self.torque_limit
+        output = pd + self.ki * self.integral
+        winding = (np.abs(output) >= lim) & (np.sign(error) == np.sign(output))
+        integral = np.where(winding, self.integral, self.integral + self.dt * error)
         if self.ki > 0:
-            lim = self.torque_limit
             integral = np.clip(integral, (-lim - pd) / self.ki, (lim - pd) / self.ki)
         self.integral = integral
         return self.clip(pd + self.ki * integral)
@@ -376,4 +466,5 @@ CONTROLLERS: dict[str, ControllerSpec] = {
     "ntsm": ControllerSpec(NTSMController, {"boundary_layer": None}),
     "ntsm-bl": ControllerSpec(NTSMController, {"boundary_layer": 0.05}),
     "2tsm": ControllerSpec(TwoTSMController, {}),
+    "2tsm-thesis": ControllerSpec(ThesisTwoTSMController, {"anti_windup": False}),
 }

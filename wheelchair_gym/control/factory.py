@@ -14,6 +14,9 @@ from wheelchair_gym.dynamics.uncertainty import Envelope, UncertaintyBound, unce
 from wheelchair_gym.robots import RobotSpec
 
 CONTROLLER_NAMES: tuple[str, ...] = tuple(CONTROLLERS)
+DIFFERENTIATOR_MARGIN = 3.0
+"""The differentiator's default bound on the jerk: the robot's design jerk times this
+(docs/baselines.md §2)."""
 
 
 @dataclass(frozen=True)
@@ -56,6 +59,7 @@ def make_controller(
     *,
     gains: SwitchingGains | None = None,
     payload_range: PayloadRange | None = None,
+    switching_scale: float | tuple[float, float] = 1.0,
     **kwargs,
 ) -> DynamicController:
     """A dynamic controller by registered name (``pid``, ``lsm``, ``lsm-bl``, ``ntsm``,
@@ -63,7 +67,9 @@ def make_controller(
 
     Sliding-mode controllers get ``switching_gain`` from ``gains`` (computed with
     :func:`switching_gains` when not given) unless ``switching_gain`` is passed explicitly.
-    Other keyword arguments go to the controller class (e.g. ``gamma1``, ``boundary_layer``).
+    ``switching_scale`` (per channel [v, w], >= 1 keeps the bound's guarantee) multiplies that
+    computed gain: a tuned margin over the uncertainty bound (docs/baselines.md §4). Other keyword
+    arguments go to the controller class (e.g. ``gamma1``, ``boundary_layer``).
     """
     try:
         spec = CONTROLLERS[name]
@@ -75,9 +81,16 @@ def make_controller(
     options = {**spec.fixed, **kwargs}
     if issubclass(spec.cls, SlidingModeController) and "switching_gain" not in options:
         gains = gains or switching_gains(robot, payload_range=payload_range)
-        options["switching_gain"] = (
+        scale = np.broadcast_to(np.asarray(switching_scale, dtype=float), (2,))
+        if not np.all(np.isfinite(scale)) or np.any(scale <= 0):
+            raise ValueError(
+                f"switching_scale must be > 0 per channel [v, w], got {switching_scale!r}"
+            )
+        options["switching_gain"] = scale * (
             gains.second_order if spec.cls.integral_switching else gains.first_order
         )
+    if getattr(spec.cls, "needs_differentiator", False):
+        options.setdefault("lipschitz", DIFFERENTIATOR_MARGIN * np.asarray(robot.envelope.jerk))
     nominal = robot.params.rigid_body(payload_range.nominal)
     try:
         return spec.cls(nominal, robot.params.torque_limit, dt, **options)

@@ -13,6 +13,7 @@ import numbers
 from dataclasses import dataclass, field, fields, replace
 
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
+from wheelchair_gym.control.tuned import check_gains
 from wheelchair_gym.dynamics.drive import DriveParams
 from wheelchair_gym.dynamics.model import ROLLING_RESISTANCE, SinusoidalDisturbance
 from wheelchair_gym.dynamics.params import AntiTip, Payload, PayloadRange
@@ -27,7 +28,9 @@ ACTION_MODES = ("torque", "residual", "velocity")
 PLANTS = ("ideal", "real")
 LOCALIZATIONS = ("true", "odometry", "odometry+fix")
 RENDER_MODES = ("rgb_array", "human")
-POLICY_KEYS = ("action_mode", "base_controller", "residual_fraction", "obs_history")
+POLICY_KEYS = (
+    "action_mode", "base_controller", "controller_gains", "residual_fraction", "obs_history"
+)  # fmt: skip
 """Env keywords that belong to the policy being evaluated (how it acts and what it sees), not to
 the scenario."""
 MAX_OBS_HISTORY = 32
@@ -53,6 +56,7 @@ class TrackingConfig:
     trajectory_kwargs: dict = field(default_factory=dict)
     action_mode: str = "torque"
     base_controller: str = "2tsm"
+    controller_gains: dict | str | None = None
     randomize: bool = True
     payload: Payload | None = None
     payload_range: PayloadRange | None = None
@@ -144,6 +148,7 @@ _REAL_LIMITS = {
     "track_error": (0.0, 0.2),
     "fix_sigma": (0.0, 1.0),
     "fix_heading_sigma": (0.0, 1.0),
+    "fix_smoothing": (0.0, 10.0),
     "tip_hold": (0.0, 1.0),
     "caster_friction": (0.0, 100.0),
     "caster_damping": (0.0, 100.0),
@@ -193,9 +198,10 @@ def _payload_range(value: object, robot: str) -> PayloadRange:
 
 def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
     """``base`` with ``overrides`` (a dict of RealPlant fields; ``drive`` a dict of DriveParams
-    fields; ``anti_tip`` False, True or a dict of AntiTip fields; ``spread`` a dict of ranges,
-    None removing one), each checked (docs/robots.md §6). A parameter given a value is fixed:
-    its per-episode range is dropped unless ``spread`` gives one too."""
+    fields; ``anti_tip`` False, True or a dict of AntiTip fields; ``brakes`` a bool, False
+    removing the parking brakes; ``spread`` a dict of ranges, None removing one), each checked
+    (docs/robots.md §6). A parameter given a value is fixed: its per-episode range is dropped
+    unless ``spread`` gives one too."""
     if not isinstance(overrides, dict):
         raise ValueError(f"real_plant must be a dict of RealPlant fields, got {overrides!r}")
     allowed = {f.name for f in fields(RealPlant)}
@@ -206,7 +212,7 @@ def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
     spread = dict(base.spread)
     if "drive" in values:
         drive = values["drive"]
-        drive_keys = {f.name for f in fields(DriveParams)} - {"motor"}
+        drive_keys = {f.name for f in fields(DriveParams)} - {"motor", "brake"}
         if not isinstance(drive, dict) or set(drive) - drive_keys:
             raise ValueError(
                 f"real_plant.drive must be a dict with keys from {sorted(drive_keys)}, "
@@ -235,6 +241,11 @@ def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
         choice("real_plant.localization", values["localization"], LOCALIZATIONS)
     if "gyro" in values and not isinstance(values["gyro"], bool):
         raise ValueError(f"real_plant.gyro must be true or false, got {values['gyro']!r}")
+    if "brakes" in values and not isinstance(values["brakes"], bool):
+        raise ValueError(
+            "real_plant.brakes must be True (the robot's parking brakes) or False (none: a zero "
+            f"command freewheels), got {values['brakes']!r}"
+        )
     if "anti_tip" in values:
         values["anti_tip"] = _anti_tip(base.anti_tip, values["anti_tip"])
     if "spread" in values:
@@ -346,6 +357,8 @@ def make_config(**kwargs) -> TrackingConfig:
     choice("trajectory", cfg.trajectory, TRAJECTORY_NAMES)
     choice("action_mode", cfg.action_mode, ACTION_MODES)
     choice("base_controller", cfg.base_controller, CONTROLLER_NAMES)
+    if cfg.controller_gains is not None:
+        check_gains(cfg.robot, cfg.base_controller, cfg.controller_gains)
     choice("render_mode", cfg.render_mode, (None, *RENDER_MODES))
     if cfg.render_mode == "human" and cfg.backend == "analytic":
         raise ValueError(

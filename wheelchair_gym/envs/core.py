@@ -16,6 +16,7 @@ import numpy as np
 from wheelchair_gym.arrays import columns
 from wheelchair_gym.control.factory import make_controller, switching_gains
 from wheelchair_gym.control.kinematic import _wrap
+from wheelchair_gym.control.tuned import resolve_gains, split_gains
 from wheelchair_gym.dynamics.params import Payload
 from wheelchair_gym.envs.backends import Backend, PlantState
 from wheelchair_gym.envs.config import TrackingConfig
@@ -126,7 +127,10 @@ class TrackingCore:
         self.acc_scale = np.array(spec.envelope.accel)
         self.position_scale = spec.position_scale
 
-        self.outer = OuterLoop(n, cfg.action_mode, self.vel_scale, self.dt)
+        gains = resolve_gains(cfg.robot, cfg.plant, cfg.base_controller, cfg.controller_gains)
+        outer_gains, inner_gains = split_gains(gains)
+        self.gains = gains
+        self.outer = OuterLoop(n, cfg.action_mode, self.vel_scale, self.dt, outer_gains)
         push = cfg.push
         self.pushes = Pushes(n, push.rate, push.force, push.duration, self.dt)
         self.base = make_controller(
@@ -135,6 +139,7 @@ class TrackingCore:
             self.dt,
             gains=self._gains(),
             payload_range=self.payload_range,
+            **inner_gains,
         )
         self.base.reset(n)
         self.mixer = ActionMixer(cfg.action_mode, self.torque_limit, cfg.residual_fraction)

@@ -74,11 +74,14 @@ class OuterLoop(Stage):
     ``track`` runs the kinematic law (Kanayama et al. 1990) on the estimated pose and velocities
     at a control instant; ``command`` gives the command for the control period that follows:
     that kinematic command, or in ``velocity`` action mode the agent's command ``a [v_max,
-    w_max]`` low-passed with time constant :data:`COMMAND_FILTER_TAU`.
+    w_max]`` low-passed with time constant :data:`COMMAND_FILTER_TAU`. ``gains``: the law's
+    ``kx, ky, kth`` (its defaults where missing).
     """
 
-    def __init__(self, n: int, action_mode: str, speed_scale: np.ndarray, dt: float) -> None:
-        self.law = KanayamaLaw()
+    def __init__(
+        self, n: int, action_mode: str, speed_scale: np.ndarray, dt: float, gains: dict
+    ) -> None:
+        self.law = KanayamaLaw(**gains)
         self.agent_commands = action_mode == "velocity"
         self.speed_scale, self.dt = speed_scale, dt
         self.tracking = VelocityCommand(np.zeros((n, 2)), np.zeros((n, 2)))
@@ -320,6 +323,7 @@ class RealSensing(Stage):
             real.localization,
             sigma=max(real.fix_sigma, 1e-6),
             heading_sigma=max(real.fix_heading_sigma, 1e-6),
+            smoothing=real.fix_smoothing_resolved,  # a localisation node's smooth output
         )
 
     def reset(self, rows, rng) -> None:

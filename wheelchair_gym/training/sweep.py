@@ -100,8 +100,6 @@ def parse_grid(items: Sequence[str]) -> dict[str, list]:
 def load_space(path: str | Path) -> dict:
     """The search space file: dotted config key -> ``{low, high[, log]}`` (an integer range
     when both bounds are integers) or ``{choices: [...]}``, as Optuna distributions."""
-    import optuna
-
     path = Path(path)
     if not path.is_file():
         raise ValueError(
@@ -112,18 +110,26 @@ def load_space(path: str | Path) -> dict:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except yaml.YAMLError as exc:
         raise ValueError(f"--space {path}: not valid YAML ({exc})") from None
+    return space_from_dict(data, f"--space {path}")
+
+
+def space_from_dict(data: object, where: str) -> dict:
+    """A search space (key -> ``{low, high[, log]}`` or ``{choices: [...]}``) as Optuna
+    distributions; ``where`` names its source in errors."""
+    import optuna
+
     if not isinstance(data, dict) or not data:
-        raise ValueError(f"--space {path} must map config keys to ranges, got {data!r}")
+        raise ValueError(f"{where} must map keys to ranges, got {data!r}")
     space = {}
     for key, spec in data.items():
-        where = f"--space {path}: {key}"
+        at = f"{where}: {key}"
         if not isinstance(spec, dict):
-            raise ValueError(f"{where} must be {{low, high[, log]}} or {{choices}}, got {spec!r}")
+            raise ValueError(f"{at} must be {{low, high[, log]}} or {{choices}}, got {spec!r}")
         if set(spec) == {"choices"} and isinstance(spec["choices"], list) and spec["choices"]:
             space[key] = optuna.distributions.CategoricalDistribution(spec["choices"])
             continue
         if not {"low", "high"} <= set(spec) <= {"low", "high", "log"}:
-            raise ValueError(f"{where} must be {{low, high[, log]}} or {{choices}}, got {spec!r}")
+            raise ValueError(f"{at} must be {{low, high[, log]}} or {{choices}}, got {spec!r}")
         low, high, log = spec["low"], spec["high"], bool(spec.get("log", False))
         try:
             if isinstance(low, int) and isinstance(high, int):
@@ -131,7 +137,7 @@ def load_space(path: str | Path) -> dict:
             else:
                 space[key] = optuna.distributions.FloatDistribution(low, high, log=log)
         except (ValueError, TypeError) as exc:
-            raise ValueError(f"{where}: {exc}") from None
+            raise ValueError(f"{at}: {exc}") from None
     return space
 
 
@@ -323,18 +329,26 @@ def _fit(sweep: Sweep, address: str | None, trainable, **kwargs) -> None:
 
 
 def _study(sweep: Sweep):
-    """The sweep's Optuna study in ``OUT/study.db``; trials killed while running are marked
-    failed and queued again with their config."""
+    """The sweep's Optuna study in ``OUT/study.db`` (:func:`open_study`, TPE from seed 0)."""
     import optuna
 
-    sweep.out.mkdir(parents=True, exist_ok=True)
-    storage = f"sqlite:///{sweep.out.resolve() / 'study.db'}"
+    return open_study(sweep.out, STUDY, 0, optuna.pruners.MedianPruner())
+
+
+def open_study(folder: Path, name: str, seed: int, pruner):
+    """The Optuna study ``name`` in ``folder/study.db`` (created, or loaded to resume), TPE
+    sampling from ``seed``; trials killed while running are marked failed and queued again with
+    their parameters. Returns the study and its storage URL."""
+    import optuna
+
+    folder.mkdir(parents=True, exist_ok=True)
+    storage = f"sqlite:///{folder.resolve() / 'study.db'}"
     study = optuna.create_study(
         storage=storage,
-        study_name=STUDY,
+        study_name=name,
         direction="minimize",
-        sampler=optuna.samplers.TPESampler(seed=0),
-        pruner=optuna.pruners.MedianPruner(),
+        sampler=optuna.samplers.TPESampler(seed=seed),
+        pruner=pruner,
         load_if_exists=True,
     )
     for trial in study.get_trials(states=(optuna.trial.TrialState.RUNNING,)):

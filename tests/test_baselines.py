@@ -1,0 +1,135 @@
+"""The engineered baselines (docs/baselines.md): Levant's differentiator on the encoder counts,
+conditional-integration anti-windup, and the same-budget tuning study."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from wheelchair_gym.control.differentiator import LevantDifferentiator
+from wheelchair_gym.control.dynamic import AccelerationEstimator
+from wheelchair_gym.control.factory import make_controller
+from wheelchair_gym.dynamics.model import DDMRModel
+from wheelchair_gym.robots import POWER_WHEELCHAIR
+from wheelchair_gym.sensing import Encoders
+
+DT = 0.01
+R, L = POWER_WHEELCHAIR.params.wheel_radius, POWER_WHEELCHAIR.params.half_track
+
+
+def encoder_yaw_rates(t: np.ndarray, heading: np.ndarray) -> np.ndarray:
+    """The chair's yaw rate as its 2048-count wheel encoders report it (count differences over
+    each period, the nominal forward kinematics) while it turns on the spot through
+    ``heading``."""
+    encoders = Encoders(1, POWER_WHEELCHAIR.real.counts_per_rev)
+    encoders.reset([0], np.random.default_rng(0), phase=[[0.3, 0.7]])
+    rates = []
+    for angle in heading * L / R:
+        _, speed = encoders.step(np.array([[angle, -angle]]), DT)
+        rates.append(R * (speed[0, 0] - speed[0, 1]) / (2 * L))
+    return np.array(rates)
+
+
+def test_levant_differentiator_recovers_a_sinusoids_derivative_through_the_encoders():
+    # heading 0.5 sin(2 t): yaw rate amplitude 1 rad/s, acceleration 2 rad/s^2, jerk 4 rad/s^3;
+    # the encoders quantise the yaw rate to 0.097 rad/s per period
+    t = np.arange(0.0, 10.0, DT)
+    measured = encoder_yaw_rates(t, 0.5 * np.sin(2 * t))
+    levant = LevantDifferentiator(DT, (1.0, 3 * 4.0))  # the default: 3 x the jerk
+    levant.reset(1)
+    estimates = np.array([np.hstack(levant(np.array([[0.0, w]])))[0] for w in measured])
+    velocity, acceleration = estimates[:, 1], estimates[:, 3]
+    backward = AccelerationEstimator(DT)
+    backward.reset(1)
+    raw = np.array([backward(np.array([[0.0, w]]))[0, 1] for w in measured])
+    settled = t > 3.0
+    lag = 0.02  # s, the acceleration estimate's delay at this bound
+    error = np.abs(acceleration + 2.0 * np.sin(2 * (t - lag)))[settled].max()
+    assert error < 0.75  # rad/s^2, a third of the amplitude, from one count of heading
+    assert np.abs(raw + 2.0 * np.sin(2 * t))[settled].max() > 10 * error  # backward difference
+    # the velocity estimate without lag, within 0.06 rad/s (below the 0.097 of one count)
+    assert np.abs(velocity - np.cos(2 * t))[settled].max() < 0.06
+
+
+def test_levant_differentiator_is_exact_on_a_parabola_after_convergence():
+    # velocity 0.5 t^2, acceleration t, jerk 1 < L; the input is each period's mean speed, as
+    # count differences give it, so the summed position is exact
+    levant = LevantDifferentiator(DT, (2.0, 2.0))
+    levant.reset(1)
+    for k in range(1, 301):
+        mean_speed = ((k * DT) ** 3 - ((k - 1) * DT) ** 3) / 6 / DT
+        qd, qdd = levant(np.array([[mean_speed, mean_speed]]))
+    # the estimates are of the next sample instant, t = 3.01 s (a one-period prediction)
+    assert qdd[0] == pytest.approx([3.01, 3.01], abs=0.03)  # its chattering: k3 L dt = 0.022
+    assert qd[0] == pytest.approx([0.5 * 3.01**2] * 2, abs=0.001)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [({"lipschitz": -1.0}, "lipschitz"), ({"lipschitz": (1.0, np.nan)}, "lipschitz")],
+)
+def test_levant_differentiator_rejects_bad_parameters(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        LevantDifferentiator(DT, **kwargs)
+
+
+def saturated_turn(name: str, seconds: float = 4.0) -> tuple[np.ndarray, object]:
+    """A 100 kg chair (thesis 2.16) driven by controller ``name`` towards a yaw-rate step it cannot
+    follow at once (1.5 rad/s with an acceleration command of 20 rad/s^2, held for 0.3 s, then
+    steady): the yaw rate over time and the controller."""
+    ctrl = make_controller(name, POWER_WHEELCHAIR, DT)
+    ctrl.reset(1)
+    user = POWER_WHEELCHAIR.payload_range.payload(100.0, 0.1, 0.0)  # heavier than nominal
+    model = DDMRModel.from_bodies(POWER_WHEELCHAIR.params.rigid_body(user))
+    qd = np.zeros((1, 2))
+    rates, bounds = [], []
+    for k in range(int(seconds / DT)):
+        accel = np.array([[0.0, 20.0 if k * DT < 0.3 else 0.0]])
+        ref = np.array([[0.0, min(1.5, 20.0 * (k + 1) * DT)]])
+        torque = ctrl(qd, ref, accel)
+        qd = qd + DT * model.solve(model.generalised_force(torque) + model.coriolis(qd))
+        rates.append(qd[0, 1])
+        if hasattr(ctrl, "switching_torque"):
+            bounds.append(np.abs(ctrl.switching_torque).max())
+    return np.array(rates), np.array(bounds)
+
+
+def test_engineered_2tsm_winds_no_integral_through_saturation():
+    rates, switching = saturated_turn("2tsm")
+    limit = POWER_WHEELCHAIR.params.torque_limit
+    assert switching.max() <= 2 * limit  # within the bound the limit leaves
+    assert rates.max() < 1.5 * 1.10  # overshoot below 10 %
+    assert abs(rates[-1] - 1.5) < 0.02
+    thesis, _ = saturated_turn("2tsm-thesis")
+    assert thesis.max() > rates.max()  # the thesis law, pulled down by its clamp, overshoots more
+
+
+def test_pid_conditional_integration_limits_overshoot_after_saturation():
+    ctrl = make_controller("pid", POWER_WHEELCHAIR, DT)
+    ctrl.reset(1)
+    rates, _ = saturated_turn("pid")
+    assert rates.max() < 1.5 * 1.10
+    lim = POWER_WHEELCHAIR.params.torque_limit
+    assert np.all(np.abs(ctrl.ki * ctrl.integral) <= 2 * lim)
+
+
+def test_tuning_rerun_from_its_seed_gives_the_same_best_trial(tmp_path):
+    from wheelchair_gym.evaluation.tuning import tune
+
+    suite = tmp_path / "tiny.yaml"
+    suite.write_text(
+        "name: tiny\nseeds: [7]\nscenarios:\n"
+        "  - name: tiny-line\n    env_id: wheelchair_gym/WheelchairTrack-v0\n"
+        "    env: {backend: analytic, trajectory: line, "
+        "trajectory_kwargs: {length: 1.0, speed: 0.4, ramp_time: 1.0}, episode_length: 2.0}\n"
+    )
+    first = tune("lsm-bl", 2, tmp_path / "a", suite=suite, seed=3)
+    second = tune("lsm-bl", 2, tmp_path / "b", suite=suite, seed=3)
+    assert first.to_dict() == second.to_dict()
+    assert first.best_trial in (0, 1) and np.isfinite(first.best_value)
+    stored = json.loads((tmp_path / "a" / "lsm-bl" / "best.json").read_text())
+    assert stored["gains"] == first.gains
+    again = tune("lsm-bl", 2, tmp_path / "a", suite=suite, seed=3)  # finished: nothing to run
+    assert again.to_dict() == first.to_dict()

@@ -1,0 +1,172 @@
+"""Two checks a wheelchair engineer runs on a controller before any benchmark table
+(docs/baselines.md §1): holding a straight line without a limit cycle, and following a speed
+step in velocity mode.
+
+- **Straight line**: the power chair, 75 kg centred user, on a 14 m line at 1 m/s (the real
+  plant, nominal draws, dry floor 0.8), the controller as the env's base controller with a zero
+  residual. Over ``t > 4 s`` of cruise: the true yaw rate's std (rad/s), the delivered wheel
+  torques' std (N m, mean of the two wheels), and the mechanical energy per km (Wh/km: the
+  positive wheel power ``max(tau phi', 0)`` integrated, over the distance driven).
+- **Velocity step**: ``action_mode="velocity"``, the action ``[0.3, 0.5]`` from rest (about
+  0.5 m/s and 0.75 rad/s after the command filter); the true yaw rate at 1 s and 2 s as a share of
+  the commanded one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+import numpy as np
+
+STRAIGHT_LINE = {
+    "plant": "real",
+    "randomize": False,
+    "payload": 75.0,
+    "floor_friction": (0.8, 0.8),
+    "trajectory": "line",
+    "trajectory_kwargs": {"length": 14.0, "speed": 1.0, "ramp_time": 2.0},
+    "action_mode": "residual",
+}
+"""The straight-line scenario (the env id is the power chair's)."""
+CRUISE_FROM = 4.0
+"""s; the straight line's statistics are taken after the start ramp and its transient."""
+STEP_ACTION = (0.3, 0.5)
+"""The velocity step's action: a fraction of the chair's envelope speeds."""
+WHEELCHAIR = "wheelchair_gym/WheelchairTrack-v0"
+
+
+@dataclass(frozen=True)
+class StraightLine:
+    """The straight line's statistics (module docstring)."""
+
+    yaw_rate_std: float
+    torque_std: float
+    energy_wh_per_km: float
+    rmse_lateral: float
+
+
+@dataclass(frozen=True)
+class VelocityStep:
+    """The velocity step's response: the commanded ``[v, w]`` and the true ``v``, ``w`` at every
+    control instant ``t``."""
+
+    command: tuple[float, float]
+    t: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+
+    def _at(self, signal: np.ndarray, time: float) -> float:
+        return float(signal[np.argmin(np.abs(self.t - time))])
+
+    @property
+    def share_1s(self) -> float:
+        """The yaw rate at 1 s over the commanded one."""
+        return self._at(self.w, 1.0) / self.command[1]
+
+    @property
+    def share_2s(self) -> float:
+        """The yaw rate at 2 s over the commanded one."""
+        return self._at(self.w, 2.0) / self.command[1]
+
+    @property
+    def settled_error(self) -> float:
+        """Mean over ``t >= 1 s`` of ``|v / v_c - 1| + |w / w_c - 1|``: slow, overshooting or
+        oscillating responses all score high."""
+        late = self.t >= 1.0
+        return float(
+            np.mean(np.abs(self.v[late] / self.command[0] - 1.0))
+            + np.mean(np.abs(self.w[late] / self.command[1] - 1.0))
+        )
+
+
+def straight_line(
+    controller: str,
+    backend: str = "pybullet",
+    real_plant: dict | None = None,
+    controller_gains: dict | str | None = None,
+    seed: int = 0,
+) -> StraightLine:
+    """Run the straight line with ``controller`` (a registered name) and return its statistics;
+    ``real_plant`` changes parts of the plant, ``controller_gains`` the controller's gains
+    (``"defaults"``: the untuned ones)."""
+    env = gym.make(
+        WHEELCHAIR,
+        backend=backend,
+        base_controller=controller,
+        real_plant=real_plant or {},
+        controller_gains=controller_gains,
+        **STRAIGHT_LINE,
+    )
+    try:
+        env.reset(seed=seed)
+        zero = np.zeros(env.action_space.shape, dtype=np.float32)
+        t, yaw, lateral, torque, power = [], [], [], [], []
+        dt = env.unwrapped.core.dt
+        while True:
+            _, _, terminated, truncated, info = env.step(zero)
+            t.append(info["t"])
+            yaw.append(info["velocity"][1])
+            pose, ref = info["pose"], info["reference_pose"]
+            lateral.append(pose[1] - ref[1])
+            tau = info["wheel_torque"]
+            torque.append(tau)
+            power.append(np.abs(tau * info["wheel_speed"]).sum())
+            if terminated or truncated:
+                break
+        distance = float(np.hypot(*info["pose"][:2]))
+    finally:
+        env.close()
+    t, torque = np.asarray(t), np.asarray(torque)
+    cruise = t > CRUISE_FROM
+    energy_wh = float(np.sum(power) * dt / 3600.0)
+    return StraightLine(
+        yaw_rate_std=float(np.std(np.asarray(yaw)[cruise])),
+        torque_std=float(np.mean(np.std(torque[cruise], axis=0))),
+        energy_wh_per_km=energy_wh / max(distance, 1e-9) * 1000.0,
+        rmse_lateral=float(np.sqrt(np.mean(np.square(np.asarray(lateral)[cruise])))),
+    )
+
+
+def velocity_step(
+    controller: str,
+    backend: str = "pybullet",
+    real_plant: dict | None = None,
+    controller_gains: dict | str | None = None,
+    seed: int = 0,
+    action: tuple[float, float] = STEP_ACTION,
+    payload: float | dict = 75.0,
+    duration: float = 2.5,
+) -> VelocityStep:
+    """The velocity step (module docstring) with ``controller`` as the servo: ``action`` held
+    from rest for ``duration`` s with ``payload`` seated."""
+    env = gym.make(
+        WHEELCHAIR,
+        backend=backend,
+        plant="real",
+        randomize=False,
+        payload=payload,
+        floor_friction=(0.8, 0.8),
+        action_mode="velocity",
+        base_controller=controller,
+        real_plant=real_plant or {},
+        controller_gains=controller_gains,
+        episode_length=duration,
+        allow_infeasible=True,
+    )
+    try:
+        env.reset(seed=seed)
+        core = env.unwrapped.core
+        held = np.asarray(action, dtype=np.float32)
+        t, v, w = [], [], []
+        while True:
+            _, _, terminated, truncated, info = env.step(held)
+            t.append(info["t"])
+            v.append(info["velocity"][0])
+            w.append(info["velocity"][1])
+            if terminated or truncated:
+                break
+        command = tuple(float(a * s) for a, s in zip(action, core.vel_scale, strict=True))
+    finally:
+        env.close()
+    return VelocityStep(command, np.asarray(t), np.asarray(v), np.asarray(w))

@@ -1,0 +1,263 @@
+"""Same-budget tuning of the baselines' gains (docs/baselines.md §4).
+
+Every controller is tuned the same way: an Optuna study (TPE sampler from ``seed``, the same
+number of trials) over its search space in ``control/tuned/spaces.yaml``, each trial scored by
+the shared evaluator on the ``tune`` suite, whose scenarios and seeds appear in no test suite.
+The objective, lower is better::
+
+    J = IQM(rmse_pos, mm) + 0.02 IQM(tv_torque, N m/s) + 100 (1 - success rate)
+        + 100 step_error
+
+(1 mm of tracking error weighs as much as 50 N m/s of torque total variation: the chattering
+that a wheelchair user feels; a failed episode as 100 mm). ``step_error`` is the servo's
+:attr:`~wheelchair_gym.evaluation.servo_checks.VelocityStep.settled_error` on a velocity step
+of its own (:data:`TUNE_STEP`: a 90 kg user, ``[0.4, -0.4]``; not the step the checks report),
+so that a controller is also tuned to follow a joystick, as a chair's servo must. The outer
+loop's gains are tuned with the inner loop's. 2TSM is searched within its design rule (thesis
+3.17): ``alpha`` and the convergence time ``t_conv`` from ``x0 = DESIGN_X0`` give ``gamma1``
+and ``gamma2``.
+
+A study lives in ``OUT/<controller>/study.db`` and each trial's episodes under
+``OUT/<controller>/trials/<number>/``, so a study started again runs only the trials still
+missing (a trial killed half way keeps its finished episodes). Its result, with the study's
+settings, is ``OUT/<controller>/best.json``; :func:`write_defaults` stores the best gains of
+every tuned controller as the plant's defaults (``control/tuned/<robot>-<plant>.yaml``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from wheelchair_gym.control.design import design_2tsm
+from wheelchair_gym.control.tuned import TUNED_DIR, tuned_file
+from wheelchair_gym.evaluation.policies import PolicySpec
+from wheelchair_gym.evaluation.runner import run_suite
+from wheelchair_gym.evaluation.servo_checks import velocity_step
+from wheelchair_gym.evaluation.statistics import iqm
+from wheelchair_gym.evaluation.suites import Suite, load_suite
+from wheelchair_gym.io import write_json_atomic, write_text_atomic
+from wheelchair_gym.robots import RobotSpec, get_robot
+
+SPACES = TUNED_DIR / "spaces.yaml"
+DESIGN_X0 = 0.1
+"""The reference error (m, rad of the integrated velocity error) that 2TSM's convergence time
+is designed for (thesis 3.17)."""
+TV_WEIGHT = 0.02
+FAILURE_WEIGHT = 100.0
+STEP_WEIGHT = 100.0
+TUNE_STEP = {"action": (0.4, -0.4), "payload": {"mass": 90.0, "offset_x": 0.05}}
+"""The tuning's velocity step (apart from the one :mod:`servo_checks` reports)."""
+STUDY = "tune"
+
+
+def objective(metrics: list[dict[str, float]], step_error: float) -> float:
+    """``J`` of the module docstring over the episodes' metrics and the step's error."""
+    if not metrics:
+        raise ValueError("no episodes to score; the tuning suite is empty")
+    rmse = iqm(np.array([m["rmse_pos"] for m in metrics]) * 1000.0)
+    tv = iqm(np.array([m["tv_torque"] for m in metrics]))
+    success = float(np.mean([m["success"] for m in metrics]))
+    penalty = FAILURE_WEIGHT * (1.0 - success) + STEP_WEIGHT * step_error
+    return float(rmse + TV_WEIGHT * tv + penalty)
+
+
+def load_spaces(path: Path = SPACES) -> dict[str, dict]:
+    """Each controller's search space: parameter -> ``{low, high[, log]}`` (Optuna
+    distributions through the sweep's parser)."""
+    from wheelchair_gym.training.sweep import space_from_dict
+
+    data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    if not isinstance(data, dict):
+        raise ValueError(f"{path} must map controller names to search spaces")
+    return {name: space_from_dict(space, f"{path}: {name}") for name, space in data.items()}
+
+
+def trial_gains(controller: str, params: dict, robot: RobotSpec) -> dict:
+    """The ``controller_gains`` of a trial's parameters: ``outer.*`` to the outer loop,
+    ``switching_scale_v``/``_w`` paired, ``lipschitz_scale`` times ``robot``'s design jerk, 2TSM's
+    ``t_conv`` through its design rule with ``alpha``."""
+    gains: dict = {"outer": {}}
+    derived = ("switching_scale_v", "switching_scale_w", "t_conv", "lipschitz_scale")
+    for key, value in params.items():
+        if key.startswith("outer."):
+            gains["outer"][key[len("outer.") :]] = float(value)
+        elif key not in derived:
+            gains[key] = float(value)
+    if "switching_scale_v" in params:
+        gains["switching_scale"] = [
+            float(params["switching_scale_v"]),
+            float(params["switching_scale_w"]),
+        ]
+    if "t_conv" in params:
+        design = design_2tsm(float(params["alpha"]), float(params["t_conv"]), DESIGN_X0)
+        gains.update(gamma1=design.gamma1, gamma2=design.gamma2, alpha=design.alpha)
+    if "lipschitz_scale" in params:
+        jerk = np.asarray(robot.envelope.jerk, dtype=float)
+        gains["lipschitz"] = (float(params["lipschitz_scale"]) * jerk).tolist()
+    return gains
+
+
+def _plant_of(suite: Suite) -> tuple[str, str]:
+    """The one (robot, plant) of every scenario of ``suite``: tuned gains are stored per pair."""
+    pairs = {(sc.config.robot, sc.config.plant) for sc in suite.scenarios}
+    if len(pairs) != 1:
+        raise ValueError(
+            f"a tuning suite must hold one robot on one plant, {suite.name!r} has {sorted(pairs)}"
+        )
+    return pairs.pop()
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    """A finished study: its best trial and what made it."""
+
+    controller: str
+    best_trial: int
+    best_value: float
+    best_params: dict
+    gains: dict
+    trials: int
+    seed: int
+    suite: str
+    robot: str
+    plant: str
+
+    def to_dict(self) -> dict:
+        return {
+            "controller": self.controller,
+            "best_trial": self.best_trial,
+            "best_value": self.best_value,
+            "best_params": self.best_params,
+            "gains": self.gains,
+            "trials": self.trials,
+            "seed": self.seed,
+            "suite": self.suite,
+            "robot": self.robot,
+            "plant": self.plant,
+        }
+
+
+def _open_study(folder: Path, seed: int):
+    """The controller's study in ``folder/study.db`` (trials killed while running are failed
+    and queued again with their parameters)."""
+    import optuna
+
+    from wheelchair_gym.training.sweep import open_study
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    return open_study(folder, STUDY, seed, pruner=optuna.pruners.NopPruner())[0]
+
+
+def score_trial(
+    suite: Suite, controller: str, gains: dict, folder: Path, workers: int
+) -> tuple[float, list[dict]]:
+    """Run ``controller`` with ``gains`` on every scenario and seed of ``suite`` and on the
+    tuning step (:data:`TUNE_STEP`); the objective and the episodes' metrics."""
+    policy = PolicySpec(
+        controller,
+        "controller",
+        controller,
+        {"action_mode": "residual", "base_controller": controller, "controller_gains": gains},
+    )
+    results = run_suite(suite, [policy], folder, workers=workers, progress=False)
+    metrics = [r.metrics for r in results]
+    step = velocity_step(controller, controller_gains=gains, **TUNE_STEP)
+    return objective(metrics, step.settled_error), metrics
+
+
+def tune(
+    controller: str,
+    trials: int,
+    out: Path,
+    *,
+    suite: str | Path = "tune",
+    seed: int = 0,
+    workers: int = 1,
+    spaces: Path = SPACES,
+) -> TuneResult:
+    """Run (or resume) ``controller``'s study to ``trials`` finished trials; write and return
+    its best."""
+    import optuna
+
+    if not isinstance(trials, int) or trials < 1:
+        raise ValueError(f"trials must be an integer >= 1, got {trials!r}")
+    space = load_spaces(spaces).get(controller)
+    if space is None:
+        raise ValueError(
+            f"no search space for controller {controller!r} in {spaces}; tunable: "
+            f"{sorted(load_spaces(spaces))}"
+        )
+    tune_suite = load_suite(suite)
+    robot, plant = _plant_of(tune_suite)
+    folder = Path(out) / controller
+    study = _open_study(folder, seed)
+    done = optuna.trial.TrialState.COMPLETE
+    while len(study.get_trials(states=(done,))) < trials:
+        trial = study.ask(space)
+        gains = trial_gains(controller, trial.params, get_robot(robot))
+        try:
+            value, _ = score_trial(
+                tune_suite, controller, gains, folder / "trials" / str(trial.number), workers
+            )
+        except ValueError as exc:  # gains the controller refuses: a failed trial
+            trial.set_user_attr("error", str(exc))
+            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            continue
+        study.tell(trial, value)
+    best = study.best_trial
+    result = TuneResult(
+        controller,
+        best.number,
+        float(best.value),
+        dict(best.params),
+        trial_gains(controller, best.params, get_robot(robot)),
+        trials,
+        seed,
+        tune_suite.name,
+        robot,
+        plant,
+    )
+    write_json_atomic(folder / "best.json", result.to_dict())
+    return result
+
+
+def write_defaults(results: list[TuneResult], command: str) -> Path:
+    """Store the best gains of ``results`` (one robot and plant) as that plant's defaults
+    (merged into what is stored for other controllers), with each study's settings and
+    ``command``."""
+    from wheelchair_gym.control.tuned import load_tuned
+
+    if not results or len({(r.robot, r.plant) for r in results}) != 1:
+        raise ValueError("write_defaults needs the results of one robot on one plant")
+    robot, plant = results[0].robot, results[0].plant
+    stored = load_tuned(robot, plant)
+    controllers = {k: dict(v) for k, v in stored["controllers"].items()}
+    studies = dict(stored["study"].get("controllers", {}))
+    for r in results:
+        controllers[r.controller] = r.gains
+        studies[r.controller] = {
+            "best_trial": r.best_trial,
+            "objective": round(r.best_value, 4),
+            "params": r.best_params,
+        }
+    first = results[0]
+    study = {
+        "suite": first.suite,
+        "trials": first.trials,
+        "seed": first.seed,
+        "objective": (
+            "IQM rmse_pos (mm) + 0.02 IQM tv_torque (N m/s) + 100 (1 - success) + 100 step_error"
+        ),
+        "command": command,
+        "controllers": studies,
+    }
+    path = tuned_file(robot, plant)
+    header = "# Written by `wheelchair-gym tune --write-defaults`; see docs/baselines.md §4.\n"
+    text = yaml.safe_dump({"study": study, "controllers": controllers}, sort_keys=False)
+    write_text_atomic(path, header + text)
+    load_tuned.cache_clear()
+    return path
