@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-CONTROLLERS := pid,lsm,lsm-bl,ntsm,ntsm-bl,2tsm
+CONTROLLERS := pid,lsm,lsm-bl,ntsm,ntsm-bl,2tsm,2tsm-thesis
 CI_EVAL := $(BIN)/wheelchair-gym evaluate --controller $(CONTROLLERS) --suite ci --workers 2
 
 .PHONY: demo test gate baselines bench lint clean

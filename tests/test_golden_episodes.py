@@ -8,11 +8,12 @@ records a plant's golden file.
   these 3 s, is the one the compiled drive and casters were held to against their numpy
   originals (they evaluate the same expressions in another order, with LLVM's
   ``exp``/``tanh``/``sqrt``; measured 1e-12 analytic, 1e-10 PyBullet).
-- ``ideal``: recorded by the package before its task core was compiled (git ``3cc4fa4``). On the
-  machine that recorded it the records are equal bit for bit (measured); the tolerance, 1e-12 of
-  each signal's largest magnitude, leaves room for another CPU on which numpy dispatches other
-  SIMD kernels for ``tanh``, ``exp`` and ``arctan2`` (their last bit differs; docs/equations.md
-  §4).
+- ``ideal``: recorded by the package before its task core was compiled (git ``3cc4fa4``), with
+  the thesis' 2TSM. On the machine that recorded it the records are equal bit for bit
+  (measured). On another machine of the same kind the same revision differs by up to 3e-11 of
+  the torque's scale (1.1e-9 N m: numpy dispatches other SIMD kernels for ``tanh``, ``exp`` and
+  ``arctan2``, whose last bit differs, docs/equations.md §4, and the 2TSM's switching amplifies
+  it), so the tolerance is 1e-9 of each signal's largest magnitude, as for the real plant.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ CASES = {
     "ideal": (
         "ideal_plant_chair_3s.npz",
         ("pose", "velocity", "torque", "stability_margin", "reward_tracking"),
-        1e-12,
+        1e-9,
     ),
 }
 

@@ -782,7 +782,7 @@ def build_parser() -> argparse.ArgumentParser:
         "tune", help="tune controllers' gains with the same Optuna budget each (resumable)"
     )
     tun.add_argument("--controller", type=_list_arg, required=True, help="e.g. pid,2tsm")
-    tun.add_argument("--trials", type=int, default=40, help="finished trials per controller")
+    tun.add_argument("--trials", type=int, default=30, help="finished trials per controller")
     tun.add_argument("--seed", type=int, default=0, help="the TPE sampler's seed (default 0)")
     tun.add_argument("--suite", default="tune", help="the tuning suite (default: tune)")
     tun.add_argument("--out", default="reports/tune", help="study folder (run again to resume)")

@@ -86,17 +86,19 @@ def straight_line(
     real_plant: dict | None = None,
     controller_gains: dict | str | None = None,
     seed: int = 0,
+    **scenario,
 ) -> StraightLine:
     """Run the straight line with ``controller`` (a registered name) and return its statistics;
     ``real_plant`` changes parts of the plant, ``controller_gains`` the controller's gains
-    (``"defaults"``: the untuned ones)."""
+    (``"defaults"``: the untuned ones), ``scenario`` env keywords of another line (the user,
+    ``trajectory_kwargs``)."""
     env = gym.make(
         WHEELCHAIR,
         backend=backend,
         base_controller=controller,
         real_plant=real_plant or {},
         controller_gains=controller_gains,
-        **STRAIGHT_LINE,
+        **{**STRAIGHT_LINE, **scenario},
     )
     try:
         env.reset(seed=seed)

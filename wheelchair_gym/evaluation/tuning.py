@@ -5,14 +5,18 @@ number of trials) over its search space in ``control/tuned/spaces.yaml``, each t
 the shared evaluator on the ``tune`` suite, whose scenarios and seeds appear in no test suite.
 The objective, lower is better::
 
-    J = IQM(rmse_pos, mm) + 0.02 IQM(tv_torque, N m/s) + 100 (1 - success rate)
-        + 100 step_error
+    J = IQM(rmse_pos, mm) + 0.05 IQM(tv_torque, N m/s) + 100 (1 - success rate)
+        + 100 step_error + 1000 yaw_rate_std (rad/s) + 2 torque_std (N m)
 
-(1 mm of tracking error weighs as much as 50 N m/s of torque total variation: the chattering
+(1 mm of tracking error weighs as much as 20 N m/s of torque total variation: the chattering
 that a wheelchair user feels; a failed episode as 100 mm). ``step_error`` is the servo's
 :attr:`~wheelchair_gym.evaluation.servo_checks.VelocityStep.settled_error` on a velocity step
 of its own (:data:`TUNE_STEP`: a 90 kg user, ``[0.4, -0.4]``; not the step the checks report),
-so that a controller is also tuned to follow a joystick, as a chair's servo must. The outer
+so that a controller is also tuned to follow a joystick, as a chair's servo must;
+``yaw_rate_std`` and ``torque_std`` are the cruise statistics of a straight line of its own
+(:data:`TUNE_LINE`: 90 kg sitting 5 cm forward, 12 m at 1.2 m/s; not the line the checks
+report), so that a controller is also tuned to hold a line without a limit cycle (0.01 rad/s
+of yaw-rate wobble weighs as 10 mm). The outer
 loop's gains are tuned with the inner loop's. 2TSM is searched within its design rule (thesis
 3.17): ``alpha`` and the convergence time ``t_conv`` from ``x0 = DESIGN_X0`` give ``gamma1``
 and ``gamma2``.
@@ -36,7 +40,7 @@ from wheelchair_gym.control.design import design_2tsm
 from wheelchair_gym.control.tuned import TUNED_DIR, tuned_file
 from wheelchair_gym.evaluation.policies import PolicySpec
 from wheelchair_gym.evaluation.runner import run_suite
-from wheelchair_gym.evaluation.servo_checks import velocity_step
+from wheelchair_gym.evaluation.servo_checks import StraightLine, straight_line, velocity_step
 from wheelchair_gym.evaluation.statistics import iqm
 from wheelchair_gym.evaluation.suites import Suite, load_suite
 from wheelchair_gym.io import write_json_atomic, write_text_atomic
@@ -46,22 +50,31 @@ SPACES = TUNED_DIR / "spaces.yaml"
 DESIGN_X0 = 0.1
 """The reference error (m, rad of the integrated velocity error) that 2TSM's convergence time
 is designed for (thesis 3.17)."""
-TV_WEIGHT = 0.02
+TV_WEIGHT = 0.05
 FAILURE_WEIGHT = 100.0
 STEP_WEIGHT = 100.0
 TUNE_STEP = {"action": (0.4, -0.4), "payload": {"mass": 90.0, "offset_x": 0.05}}
 """The tuning's velocity step (apart from the one :mod:`servo_checks` reports)."""
+TUNE_LINE = {
+    "payload": {"mass": 90.0, "offset_x": 0.05},
+    "trajectory_kwargs": {"length": 12.0, "speed": 1.2, "ramp_time": 2.0},
+}
+"""The tuning's straight line (apart from the one :mod:`servo_checks` reports)."""
+YAW_WEIGHT = 1000.0
+TORQUE_STD_WEIGHT = 2.0
 STUDY = "tune"
 
 
-def objective(metrics: list[dict[str, float]], step_error: float) -> float:
-    """``J`` of the module docstring over the episodes' metrics and the step's error."""
+def objective(metrics: list[dict[str, float]], step_error: float, line: StraightLine) -> float:
+    """``J`` of the module docstring over the episodes' metrics, the step's error and the line's
+    statistics."""
     if not metrics:
         raise ValueError("no episodes to score; the tuning suite is empty")
     rmse = iqm(np.array([m["rmse_pos"] for m in metrics]) * 1000.0)
     tv = iqm(np.array([m["tv_torque"] for m in metrics]))
     success = float(np.mean([m["success"] for m in metrics]))
     penalty = FAILURE_WEIGHT * (1.0 - success) + STEP_WEIGHT * step_error
+    penalty += YAW_WEIGHT * line.yaw_rate_std + TORQUE_STD_WEIGHT * line.torque_std
     return float(rmse + TV_WEIGHT * tv + penalty)
 
 
@@ -155,8 +168,9 @@ def _open_study(folder: Path, seed: int):
 def score_trial(
     suite: Suite, controller: str, gains: dict, folder: Path, workers: int
 ) -> tuple[float, list[dict]]:
-    """Run ``controller`` with ``gains`` on every scenario and seed of ``suite`` and on the
-    tuning step (:data:`TUNE_STEP`); the objective and the episodes' metrics."""
+    """Run ``controller`` with ``gains`` on every scenario and seed of ``suite``, the tuning
+    step (:data:`TUNE_STEP`) and line (:data:`TUNE_LINE`); the objective and the episodes'
+    metrics."""
     policy = PolicySpec(
         controller,
         "controller",
@@ -166,7 +180,8 @@ def score_trial(
     results = run_suite(suite, [policy], folder, workers=workers, progress=False)
     metrics = [r.metrics for r in results]
     step = velocity_step(controller, controller_gains=gains, **TUNE_STEP)
-    return objective(metrics, step.settled_error), metrics
+    line = straight_line(controller, controller_gains=gains, **TUNE_LINE)
+    return objective(metrics, step.settled_error, line), metrics
 
 
 def tune(
@@ -250,7 +265,8 @@ def write_defaults(results: list[TuneResult], command: str) -> Path:
         "trials": first.trials,
         "seed": first.seed,
         "objective": (
-            "IQM rmse_pos (mm) + 0.02 IQM tv_torque (N m/s) + 100 (1 - success) + 100 step_error"
+            "IQM rmse_pos (mm) + 0.05 IQM tv_torque (N m/s) + 100 (1 - success) + 100 step_error"
+            " + 1000 yaw_rate_std (rad/s) + 2 torque_std (N m)"
         ),
         "command": command,
         "controllers": studies,

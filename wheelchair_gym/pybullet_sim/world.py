@@ -440,13 +440,11 @@ class PybulletWorld:
         if self._swivel_resists:  # a velocity motor held at 0 with a bounded force: Coulomb
             friction, scrub = self._swivel_friction, self._scrub
             rolling = self._joint_states()[2:]
-            kappa = [
-                scrub_share(swivel[1] * self._patch, axle[1] * r)
-                for swivel, axle, r in zip(self._swivel_states(), rolling, self._radii[2:])
-            ]
+            states = zip(self._swivel_states(), rolling, self._radii[2:], strict=True)
+            kappa = [scrub_share(sw[1] * self._patch, axle[1] * r) for sw, axle, r in states]
             self._set_motors(
                 rid, self._swivels, p.VELOCITY_CONTROL, targetVelocities=self._swivel_zero,
-                forces=[friction + scrub * n * k for n, k in zip(normal[2:], kappa)],
+                forces=[friction + scrub * n * k for n, k in zip(normal[2:], kappa, strict=True)],
             )  # fmt: skip
         tau_r, tau_l = float(self._torque[0]), float(self._torque[1])
         if self._crr > 0.0:
@@ -482,9 +480,10 @@ class PybulletWorld:
         per physics step together with the swivels'."""
         if self._joints_read != self._steps:
             states = self._get_joint_states(self._robot_id, self._read_joints)
-            self._joints, self._swivel_joint_states = states[: self._n_rolling], states[
-                self._n_rolling :
-            ]
+            self._joints, self._swivel_joint_states = (
+                states[: self._n_rolling],
+                states[self._n_rolling :],
+            )
             self._joints_read = self._steps
         return self._joints
 

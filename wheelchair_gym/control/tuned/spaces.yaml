@@ -8,7 +8,7 @@ pid:
   outer.ky: {low: 2.0, high: 40.0, log: true}
   outer.kth: {low: 1.0, high: 12.0, log: true}
   kp: {low: 10.0, high: 200.0, log: true}
-  ki: {low: 5.0, high: 2000.0, log: true}
+  ki: {low: 1.0, high: 2000.0, log: true}
   kd: {low: 0.01, high: 10.0, log: true}
   derivative_tau: {low: 0.005, high: 0.1, log: true}
 lsm:
@@ -53,3 +53,4 @@ ntsm-bl:
   switching_scale_w: {low: 0.5, high: 50.0, log: true}
   lipschitz_scale: {low: 1.0, high: 10.0, log: true}
   feedforward: {low: 0.5, high: 1.0}
+  boundary_layer: {low: 0.01, high: 3.0, log: true}
