@@ -133,3 +133,31 @@ def test_tuning_rerun_from_its_seed_gives_the_same_best_trial(tmp_path):
     assert stored["gains"] == first.gains
     again = tune("lsm-bl", 2, tmp_path / "a", suite=suite, seed=3)  # finished: nothing to run
     assert again.to_dict() == first.to_dict()
+
+
+def test_switching_scale_multiplies_the_model_part_and_leaves_the_pushes_bound():
+    from wheelchair_gym.control.factory import switching_gains
+    from wheelchair_gym.envs.stages import PushBound
+
+    push = PushBound(force=120.0, lever=0.37, duration=0.3)
+    quiet = switching_gains(POWER_WHEELCHAIR)
+    pushed = switching_gains(POWER_WHEELCHAIR, disturbances=[push])
+    assert np.all(pushed.second_order > quiet.second_order)
+    scale = np.array([2.0, 8.0])
+    expected = scale * quiet.second_order + (pushed.second_order - quiet.second_order)
+    np.testing.assert_allclose(pushed.scaled(True, scale), expected)
+    ctrl = make_controller("2tsm", POWER_WHEELCHAIR, DT, gains=pushed, switching_scale=scale)
+    np.testing.assert_allclose(ctrl.switching_gain, expected)
+
+
+def test_switching_scale_margin_stops_at_the_envelope_the_tuning_saw():
+    from wheelchair_gym.control.factory import switching_gains
+
+    gains = switching_gains(POWER_WHEELCHAIR)
+    model = gains.second_order
+    scale = np.array([2.0, 8.0])
+    np.testing.assert_allclose(gains.scaled(True, scale, cap=2 * model), scale * model)
+    cap = model / 2  # a scenario beyond the tuning's envelope: the margin is the cap's
+    np.testing.assert_allclose(gains.scaled(True, scale, cap=cap), model + (scale - 1) * cap)
+    with pytest.raises(ValueError, match="switching_cap"):
+        make_controller("2tsm", POWER_WHEELCHAIR, DT, switching_cap=(-1.0, 1.0))

@@ -22,12 +22,30 @@ DIFFERENTIATOR_MARGIN = 3.0
 @dataclass(frozen=True)
 class SwitchingGains:
     """K = k + eta per channel [v, w]: ``first_order`` bounds |M0^-1 rho| (LSM, NTSM, thesis
-    4.8), ``second_order`` bounds |M0^-1 rho'| (2TSM, thesis 4.9)."""
+    4.8), ``second_order`` bounds |M0^-1 rho'| (2TSM, thesis 4.9); ``*_disturbance`` is the
+    part of each that the bounded disturbances (pushes, the sinusoid) contribute."""
 
     first_order: np.ndarray
     second_order: np.ndarray
     bound: UncertaintyBound
     eta: float
+    first_order_disturbance: np.ndarray
+    second_order_disturbance: np.ndarray
+
+    def scaled(
+        self, second_order: bool, scale: np.ndarray, cap: np.ndarray | None = None
+    ) -> np.ndarray:
+        """The gain of one order with its model part ``m`` (payload and envelope, and eta) given
+        the margin ``(scale - 1) min(m, cap)`` and the disturbances' part added as it is
+        (docs/baselines.md §4): ``scale m`` while ``m <= cap``, the largest model part a tuning
+        saw; beyond it the margin stays the one the tuning validated."""
+        total = self.second_order if second_order else self.first_order
+        disturbance = (
+            self.second_order_disturbance if second_order else self.first_order_disturbance
+        )
+        model = total - disturbance
+        tuned = model if cap is None else np.minimum(model, cap)
+        return model + (scale - 1.0) * tuned + disturbance
 
 
 def switching_gains(
@@ -48,8 +66,21 @@ def switching_gains(
     truths = [params.rigid_body(p) for p in payload_range.extremes()]
     amp = sum((d.amplitude() for d in disturbances), np.zeros(2))
     rate = sum((d.rate_amplitude() for d in disturbances), np.zeros(2))
-    bound = uncertainty_bound(params.rigid_body(payload_range.nominal), truths, envelope, amp, rate)
-    return SwitchingGains(bound.rho + eta, bound.rho_rate + eta, bound, eta)
+    nominal = params.rigid_body(payload_range.nominal)
+    bound = uncertainty_bound(nominal, truths, envelope, amp, rate)
+    model = uncertainty_bound(nominal, truths, envelope, np.zeros(2), np.zeros(2))
+    return SwitchingGains(
+        bound.rho + eta, bound.rho_rate + eta, bound, eta,
+        bound.rho - model.rho, bound.rho_rate - model.rho_rate,
+    )  # fmt: skip
+
+
+def _as_pair(value: object, name: str) -> np.ndarray:
+    """``value`` as a finite, positive pair per channel [v, w]."""
+    pair = np.broadcast_to(np.asarray(value, dtype=float), (2,))
+    if not np.all(np.isfinite(pair)) or np.any(pair <= 0):
+        raise ValueError(f"{name} must be > 0 per channel [v, w], got {value!r}")
+    return pair
 
 
 def make_controller(
@@ -60,6 +91,7 @@ def make_controller(
     gains: SwitchingGains | None = None,
     payload_range: PayloadRange | None = None,
     switching_scale: float | tuple[float, float] = 1.0,
+    switching_cap: tuple[float, float] | None = None,
     **kwargs,
 ) -> DynamicController:
     """A dynamic controller by registered name (``pid``, ``lsm``, ``lsm-bl``, ``ntsm``,
@@ -68,7 +100,10 @@ def make_controller(
     Sliding-mode controllers get ``switching_gain`` from ``gains`` (computed with
     :func:`switching_gains` when not given) unless ``switching_gain`` is passed explicitly.
     ``switching_scale`` (per channel [v, w], >= 1 keeps the bound's guarantee) multiplies that
-    computed gain: a tuned margin over the uncertainty bound (docs/baselines.md §4). Other keyword
+    computed gain's model part (payload and envelope): a tuned margin over the uncertainty
+    bound, applied up to ``switching_cap`` (the largest model part the tuning saw); the
+    disturbances' part (pushes) is added unscaled, since the tuning saw none
+    (docs/baselines.md §4). Other keyword
     arguments go to the controller class (e.g. ``gamma1``, ``boundary_layer``).
     """
     try:
@@ -81,14 +116,9 @@ def make_controller(
     options = {**spec.fixed, **kwargs}
     if issubclass(spec.cls, SlidingModeController) and "switching_gain" not in options:
         gains = gains or switching_gains(robot, payload_range=payload_range)
-        scale = np.broadcast_to(np.asarray(switching_scale, dtype=float), (2,))
-        if not np.all(np.isfinite(scale)) or np.any(scale <= 0):
-            raise ValueError(
-                f"switching_scale must be > 0 per channel [v, w], got {switching_scale!r}"
-            )
-        options["switching_gain"] = scale * (
-            gains.second_order if spec.cls.integral_switching else gains.first_order
-        )
+        scale = _as_pair(switching_scale, "switching_scale")
+        cap = None if switching_cap is None else _as_pair(switching_cap, "switching_cap")
+        options["switching_gain"] = gains.scaled(spec.cls.integral_switching, scale, cap)
     if getattr(spec.cls, "needs_differentiator", False):
         options.setdefault("lipschitz", DIFFERENTIATOR_MARGIN * np.asarray(robot.envelope.jerk))
     nominal = robot.params.rigid_body(payload_range.nominal)

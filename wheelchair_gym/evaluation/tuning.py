@@ -240,6 +240,36 @@ def tune(
     return result
 
 
+def switching_caps(controller: str, suite: Suite) -> list[float] | None:
+    """The largest model part of ``controller``'s computed switching gain, per channel, over
+    every env its study ran (the suite's scenarios, :data:`TUNE_LINE`, :data:`TUNE_STEP`): the
+    envelope within which its tuned ``switching_scale`` was validated; None for a controller
+    without one (docs/baselines.md §4)."""
+    from wheelchair_gym.control.dynamic import CONTROLLERS, SlidingModeController
+    from wheelchair_gym.control.factory import switching_gains
+    from wheelchair_gym.envs.config import env_config
+    from wheelchair_gym.envs.core import ENVELOPE_MARGIN
+    from wheelchair_gym.envs.stages import Reference
+    from wheelchair_gym.evaluation.servo_checks import STRAIGHT_LINE, WHEELCHAIR
+
+    cls = CONTROLLERS[controller].cls
+    if not issubclass(cls, SlidingModeController):
+        return None
+    line = {**STRAIGHT_LINE, **TUNE_LINE}
+    step = {"payload": TUNE_STEP["payload"], "allow_infeasible": True}
+    configs = [sc.config for sc in suite.scenarios]
+    configs += [env_config(WHEELCHAIR, **line), env_config(WHEELCHAIR, **step)]
+    caps = np.zeros(2)
+    for cfg in configs:
+        steps = int(round(cfg.duration / cfg.control_dt))
+        reference = Reference(cfg.make_trajectory(), cfg.control_dt, steps)
+        gains = switching_gains(
+            cfg.robot_spec, reference.envelope(ENVELOPE_MARGIN), cfg.payload_range_resolved
+        )
+        caps = np.maximum(caps, gains.second_order if cls.integral_switching else gains.first_order)
+    return caps.tolist()
+
+
 def write_defaults(results: list[TuneResult], command: str) -> Path:
     """Store the best gains of ``results`` (one robot and plant) as that plant's defaults
     (merged into what is stored for other controllers), with each study's settings and
@@ -253,7 +283,11 @@ def write_defaults(results: list[TuneResult], command: str) -> Path:
     controllers = {k: dict(v) for k, v in stored["controllers"].items()}
     studies = dict(stored["study"].get("controllers", {}))
     for r in results:
-        controllers[r.controller] = r.gains
+        gains = dict(r.gains)
+        caps = switching_caps(r.controller, load_suite(r.suite))
+        if caps is not None and "switching_scale" in gains:
+            gains["switching_cap"] = caps
+        controllers[r.controller] = gains
         studies[r.controller] = {
             "best_trial": r.best_trial,
             "objective": round(r.best_value, 4),
