@@ -197,7 +197,7 @@ def test_rgb_array_render_is_not_blank(backend):
 def test_backends_agree_within_the_stated_tolerance(env_id):
     from wheelchair_gym.evaluation.sim_to_sim import AGREEMENT_TOLERANCE, compare_backends
 
-    (row,) = compare_backends(env_id, ("2tsm",), episode_length=8.0, plant="ideal")
+    (row,) = compare_backends(env_id, ("2tsm-thesis",), episode_length=8.0, plant="ideal")
     assert row["max_gap_v"] < AGREEMENT_TOLERANCE["v"]
     assert row["max_gap_w"] < AGREEMENT_TOLERANCE["w"]
     assert 0.5 < row["iae_ratio_v"] < 2.0 and 0.5 < row["iae_ratio_w"] < 2.0
@@ -238,8 +238,12 @@ def test_render_command_writes_a_gif(tmp_path):
         main(["render", "--backend", "analytic", "--seconds", "1", "--fps", "5", "--out", str(out)])
         == 0
     )
-    with Image.open(out) as gif:
-        assert gif.n_frames == 6
+    with Image.open(out) as gif:  # identical frames may be merged: count the time they show
+        shown = 0
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            shown += gif.info["duration"]
+    assert shown == 6 * 200
 
 
 def test_velocity_error_weight_subtracts_the_scaled_true_velocity_error():

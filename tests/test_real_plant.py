@@ -122,27 +122,33 @@ def test_backends_agree_on_the_real_plant_within_the_stated_tolerance(env_id):
     assert low < row["iae_ratio_v"] < high and low < row["iae_ratio_w"] < high
 
 
-def test_without_the_lumped_casters_the_backends_would_not_agree():
+@pytest.mark.parametrize("controller", ["2tsm-thesis", "2tsm"])
+def test_without_the_lumped_casters_the_backends_would_not_agree(controller):
     """The same comparison with the casters' resistance taken out of the analytic model only:
-    the yaw IAE on PyBullet is several times the model's, so the lumped term is what closes the
-    gap."""
+    the yaw IAE on PyBullet is much nearer the lumped model's than the bare one's. The
+    thesis-gain 2TSM tracks worse against the casters (PyBullet over 3 times the bare model's
+    yaw IAE); the tuned 2TSM leans on their friction to damp its yaw switching integral and
+    rings without it (the bare model's yaw IAE is 9 times PyBullet's)."""
     from wheelchair_gym.evaluation.metrics import iae
     from wheelchair_gym.evaluation.sim_to_sim import record_velocities
 
     chair = CHAIR.replace("Residual", "")
     kwargs = dict(plant="real", episode_length=10.0)
-    pyb = record_velocities(chair, "pybullet", "2tsm", **kwargs)
-    lumped = record_velocities(chair, "analytic", "2tsm", **kwargs)
+    pyb = record_velocities(chair, "pybullet", controller, **kwargs)
+    lumped = record_velocities(chair, "analytic", controller, **kwargs)
     bare = record_velocities(
         chair,
         "analytic",
-        "2tsm",
+        controller,
         real_plant={"caster_friction": 0.0, "caster_scrub": 0.0, "caster_damping": 0.0},
         **kwargs,
     )
     w = {k: iae(r["t"], r["error"])[1] for k, r in (("p", pyb), ("l", lumped), ("b", bare))}
-    assert w["p"] > 3 * w["b"]
     assert abs(np.log(w["p"] / w["l"])) < abs(np.log(w["p"] / w["b"])) / 3
+    if controller == "2tsm-thesis":
+        assert w["p"] > 3 * w["b"]
+    else:
+        assert w["b"] > 3 * w["p"]
 
 
 def test_braking_downhill_moves_the_drive_wheels_load_onto_the_casters():

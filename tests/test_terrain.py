@@ -187,12 +187,13 @@ def test_full_torque_climbs_a_5cm_kerb_with_a_short_run_up():
 
 
 def test_a_tracking_controller_stalls_at_a_5cm_kerb():
-    # The 2TSM following a 0.5 m/s line: its casters meet the kerb at ~0.45 m/s while it
-    # cruises at little torque; the chair stops, the controller saturates at 40 N m per wheel,
-    # the wheels stall (no slip) and the casters stay down. Quasi-statically a caster (r 0.1 m)
-    # meets a 5 cm edge at 60 deg, so lifting the two (260 N each at rest, measured) needs
-    # tan 60 x 520 N = 900 N of push; the drive gives 80 N m / 0.17 m = 470 N. The path is lost.
-    run = kerb_run(action_mode="residual", base_controller="2tsm")
+    # The thesis 2TSM (untuned; the tuned one holds back from the limit) on a 0.5 m/s line:
+    # its casters meet the kerb at ~0.45 m/s while it cruises at little torque; the chair
+    # stops, the controller saturates at 40 N m per wheel, the wheels stall (no slip) and the
+    # casters stay down. Quasi-statically a caster (r 0.1 m) meets a 5 cm edge at 60 deg, so
+    # lifting the two (260 N each at rest, measured) needs tan 60 x 520 N = 900 N of push; the
+    # drive gives 80 N m / 0.17 m = 470 N. The path is lost.
+    run = kerb_run(action_mode="residual", base_controller="2tsm-thesis")
     assert run["reason"] == "path_lost"
     # stopped with the casters (r = 0.1 m, 0.58 m ahead) against the kerb's edge: the axle at
     # 0.85 - 0.58 - sqrt(0.1^2 - 0.05^2) = 0.183 m

@@ -19,15 +19,16 @@ from wheelchair_gym.evaluation.metrics import iae
 from wheelchair_gym.evaluation.rollout import rollout, zero_action
 
 AGREEMENT_TOLERANCE = {"v": 0.01, "w": 0.02}
-"""Stated tolerance: over a whole episode, the two backends' velocities under the 2TSM differ by
-at most 1 % of the peak reference speed in v and 2 % of the peak reference yaw rate in w."""
+"""Stated tolerance on the ideal plant: over a whole episode, the two backends' velocities under
+the thesis' 2TSM (``2tsm-thesis``) differ by at most 1 % of the peak reference speed in v and
+2 % of the peak reference yaw rate in w."""
 REAL_PLANT_IAE_RATIO = (0.75, 1.35)
 """Stated tolerance on ``plant="real"`` (every stage on, the casters lumped into the analytic
 model, docs/equations.md §12): over a whole episode, each channel's IAE of the 2TSM on PyBullet
-is within this factor of the analytic backend's (measured 0.92-1.26 on both robots over the
-nominal plant and a seed's draw). Instantaneous gaps are not bounded: encoder quantisation and
-the casters' stick-slip make them large while the integrals agree. PID on the chair is the known
-exception (PyBullet's yaw IAE 1.5-3.6 times the model's, with or without the caster terms)."""
+is within this factor of the analytic backend's (measured 0.99-1.11 on the chair and 1.00-1.07
+on the lab robot with the nominal plant; README, "Results: PyBullet against the analytic
+model"). Instantaneous gaps are not bounded: encoder quantisation makes them a count of yaw rate
+wide (a quarter of the chair's peak yaw rate for the tuned 2TSM) while the integrals agree."""
 
 
 def record_velocities(env_id: str, backend: str, controller: str, **kwargs) -> dict:
