@@ -128,7 +128,7 @@ def test_without_the_lumped_casters_the_backends_would_not_agree(controller):
     the yaw IAE on PyBullet is much nearer the lumped model's than the bare one's. The
     thesis-gain 2TSM tracks worse against the casters (PyBullet over 3 times the bare model's
     yaw IAE); the tuned 2TSM leans on their friction to damp its yaw switching integral and
-    rings without it (the bare model's yaw IAE is 9 times PyBullet's)."""
+    rings without it (the bare model's yaw IAE several times PyBullet's)."""
     from wheelchair_gym.evaluation.metrics import iae
     from wheelchair_gym.evaluation.sim_to_sim import record_velocities
 

@@ -63,11 +63,6 @@ class LevantDifferentiator:
         self.state[:, mask] = 0.0
 
     @property
-    def velocity(self) -> np.ndarray:
-        """The velocity estimate (n, 2) after the last call."""
-        return self.state[1]
-
-    @property
     def acceleration(self) -> np.ndarray:
         """The acceleration estimate (n, 2) after the last call."""
         return self.state[2]

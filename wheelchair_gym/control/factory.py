@@ -35,17 +35,20 @@ class SwitchingGains:
     def scaled(
         self, second_order: bool, scale: np.ndarray, cap: np.ndarray | None = None
     ) -> np.ndarray:
-        """The gain of one order with its model part ``m`` (payload and envelope, and eta) given
-        the margin ``(scale - 1) min(m, cap)`` and the disturbances' part added as it is
-        (docs/baselines.md §4): ``scale m`` while ``m <= cap``, the largest model part a tuning
-        saw; beyond it the margin stays the one the tuning validated."""
+        """The gain of one order: its model part ``m`` (payload and envelope, and eta) times
+        ``scale`` while ``m <= cap`` (the largest model part a tuning saw), beyond it ``m`` plus
+        the margin ``(scale - 1) cap`` the tuning validated; the disturbances' part added as it
+        is (docs/baselines.md §4)."""
         total = self.second_order if second_order else self.first_order
         disturbance = (
             self.second_order_disturbance if second_order else self.first_order_disturbance
         )
         model = total - disturbance
-        tuned = model if cap is None else np.minimum(model, cap)
-        return model + (scale - 1.0) * tuned + disturbance
+        if cap is not None:  # beyond the cap the margin stays (scale - 1) cap
+            model = np.where(model <= cap, scale * model, model + (scale - 1.0) * cap)
+        else:
+            model = scale * model
+        return model + disturbance
 
 
 def switching_gains(
@@ -103,8 +106,8 @@ def make_controller(
     computed gain's model part (payload and envelope): a tuned margin over the uncertainty
     bound, applied up to ``switching_cap`` (the largest model part the tuning saw); the
     disturbances' part (pushes) is added unscaled, since the tuning saw none
-    (docs/baselines.md §4). Other keyword
-    arguments go to the controller class (e.g. ``gamma1``, ``boundary_layer``).
+    (docs/baselines.md §4). Other keyword arguments go to the controller class (e.g.
+    ``gamma1``, ``boundary_layer``).
     """
     try:
         spec = CONTROLLERS[name]

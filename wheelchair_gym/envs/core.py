@@ -129,7 +129,6 @@ class TrackingCore:
 
         gains = resolve_gains(cfg.robot, cfg.plant, cfg.base_controller, cfg.controller_gains)
         outer_gains, inner_gains = split_gains(gains)
-        self.gains = gains
         self.outer = OuterLoop(n, cfg.action_mode, self.vel_scale, self.dt, outer_gains)
         push = cfg.push
         self.pushes = Pushes(n, push.rate, push.force, push.duration, self.dt)

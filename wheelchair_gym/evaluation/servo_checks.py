@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from wheelchair_gym.evaluation.rollout import rollout, zero_action
+
 STRAIGHT_LINE = {
     "plant": "real",
     "randomize": False,
@@ -101,32 +103,22 @@ def straight_line(
         **{**STRAIGHT_LINE, **scenario},
     )
     try:
-        env.reset(seed=seed)
-        zero = np.zeros(env.action_space.shape, dtype=np.float32)
-        t, yaw, lateral, torque, power = [], [], [], [], []
-        dt = env.unwrapped.core.dt
-        while True:
-            _, _, terminated, truncated, info = env.step(zero)
-            t.append(info["t"])
-            yaw.append(info["velocity"][1])
-            pose, ref = info["pose"], info["reference_pose"]
-            lateral.append(pose[1] - ref[1])
-            tau = info["wheel_torque"]
-            torque.append(tau)
-            power.append(np.abs(tau * info["wheel_speed"]).sum())
-            if terminated or truncated:
-                break
-        distance = float(np.hypot(*info["pose"][:2]))
+        keys = ("t", "velocity", "pose", "reference_pose", "wheel_torque", "wheel_speed")
+        episode = rollout(env, zero_action(env), seed, keys=keys)
     finally:
         env.close()
-    t, torque = np.asarray(t), np.asarray(torque)
-    cruise = t > CRUISE_FROM
-    energy_wh = float(np.sum(power) * dt / 3600.0)
+    steps = episode.steps
+    cruise = steps["t"] > CRUISE_FROM
+    torque = steps["wheel_torque"]
+    power = np.abs(torque * steps["wheel_speed"]).sum(axis=1)
+    energy_wh = float(np.sum(power) * episode.reset_info["control_dt"] / 3600.0)
+    distance = float(np.hypot(*episode.last["pose"][:2]))
+    lateral = (steps["pose"][:, 1] - steps["reference_pose"][:, 1])[cruise]
     return StraightLine(
-        yaw_rate_std=float(np.std(np.asarray(yaw)[cruise])),
+        yaw_rate_std=float(np.std(steps["velocity"][cruise, 1])),
         torque_std=float(np.mean(np.std(torque[cruise], axis=0))),
         energy_wh_per_km=energy_wh / max(distance, 1e-9) * 1000.0,
-        rmse_lateral=float(np.sqrt(np.mean(np.square(np.asarray(lateral)[cruise])))),
+        rmse_lateral=float(np.sqrt(np.mean(np.square(lateral)))),
     )
 
 
@@ -156,19 +148,12 @@ def velocity_step(
         episode_length=duration,
         allow_infeasible=True,
     )
+    held = np.asarray(action, dtype=np.float32)
     try:
-        env.reset(seed=seed)
-        core = env.unwrapped.core
-        held = np.asarray(action, dtype=np.float32)
-        t, v, w = [], [], []
-        while True:
-            _, _, terminated, truncated, info = env.step(held)
-            t.append(info["t"])
-            v.append(info["velocity"][0])
-            w.append(info["velocity"][1])
-            if terminated or truncated:
-                break
-        command = tuple(float(a * s) for a, s in zip(action, core.vel_scale, strict=True))
+        episode = rollout(env, lambda obs: held, seed, keys=("t", "velocity"))
+        scale = env.unwrapped.core.vel_scale
     finally:
         env.close()
-    return VelocityStep(command, np.asarray(t), np.asarray(v), np.asarray(w))
+    command = tuple(float(a * s) for a, s in zip(action, scale, strict=True))
+    t, qd = episode.steps["t"], episode.steps["velocity"]
+    return VelocityStep(command, t, qd[:, 0], qd[:, 1])
