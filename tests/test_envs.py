@@ -223,9 +223,11 @@ def test_200_make_close_cycles_leave_no_client_or_memory_behind():
         gc.collect()
         rss.append(_rss_kb())
     assert not any(p.isConnected(physicsClientId=i) for i in set(ids))
-    # A leak grows in every window; the allocator grows in occasional steps.
-    assert np.diff(rss).min() < 500, rss
-    assert rss[-1] - rss[0] < 10_000, rss
+    # A leak grows in every window; the allocator grows in occasional steps (one step of
+    # 11 MB was seen on the CI machine), so at most one window may grow, and by one step.
+    growth = np.diff(rss)
+    assert np.sum(growth >= 500) <= 1, rss
+    assert rss[-1] - rss[0] < 20_000, rss
 
 
 def test_render_command_writes_a_gif(tmp_path):
