@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 CONTROLLERS := pid,lsm,lsm-bl,ntsm,ntsm-bl,2tsm,2tsm-thesis
 CI_EVAL := $(BIN)/wheelchair-gym evaluate --controller $(CONTROLLERS) --suite ci --workers 2
 
-.PHONY: demo test gate baselines bench lint clean
+.PHONY: demo test gate baselines bench lint clean clean-cache
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -50,6 +50,11 @@ lint: $(STAMP)
 	$(BIN)/ruff check wheelchair_gym tests benchmarks tools
 	$(BIN)/ruff format --check wheelchair_gym tests benchmarks tools
 
-clean:
+clean: clean-cache
 	rm -rf $(VENV) reports .pytest_cache
+
+# The compiled kernels, in the tree and under $NUMBA_CACHE_DIR when set; .venv stays
+# (docs/architecture.md, "The compiled-kernel cache").
+clean-cache:
+	rm -rf wheelchair_gym/__pycache__/kernels $(if $(NUMBA_CACHE_DIR),"$(NUMBA_CACHE_DIR)/wheelchair_gym")
 	find wheelchair_gym -name '*.nbi' -delete -o -name '*.nbc' -delete
