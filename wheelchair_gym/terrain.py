@@ -11,7 +11,8 @@ A terrain is a list of features, each a dict with a ``type`` and its geometry, i
   ``rise / length``), each kink rounded by a parabolic transition ``transition`` long centred on
   it (a road's vertical curve: gradient and rise stay exact), then a landing ``landing`` long.
 - ``rough``: a rough floor patch, the square ``[x0, x0 + size] x [y0, y0 + size]``, heights
-  uniform in ``[0, amplitude]`` on a grid of ``cell``, drawn from ``seed``, zero on its border.
+  uniform in ``[0, amplitude]`` on a grid of ``cell``, drawn from ``seed``, zero on its border;
+  at most :data:`MAX_GRID` grid nodes a patch and :data:`MAX_TOTAL_GRID` in all.
 
 ``bump``, ``step`` and ``ramp`` are profiles extruded across ``width`` (centred on ``y``/``y0``)
 and may be turned by ``yaw`` (rad, the direction in which the chair crosses them; 0: along +x).
@@ -40,6 +41,9 @@ MAX_AMPLITUDE = 0.05
 MAX_FEATURES = 64
 MAX_GRID = 250_000
 """Nodes of one rough patch's grid (``(size / cell + 1)^2``)."""
+MAX_TOTAL_GRID = 500_000
+"""Nodes of all the rough patches' grids together: PyBullet spends 1-2 kB on each, so a
+maximal patch costs 230-500 MB and this budget about 1 GB."""
 TRANSITION_CHORD = 0.025
 """m; a ramp transition's parabola is built from chords at most this long (sag < 0.1 mm)."""
 
@@ -71,7 +75,23 @@ def check_terrain(value: object) -> tuple[dict, ...]:
         )
     if len(value) > MAX_FEATURES:
         raise ValueError(f"terrain has {len(value)} features; at most {MAX_FEATURES}")
-    return tuple(_feature(k, f) for k, f in enumerate(value))
+    features = tuple(_feature(k, f) for k, f in enumerate(value))
+    _check_rough_budget(features)
+    return features
+
+
+def _check_rough_budget(features: tuple[dict, ...]) -> None:
+    """ValueError if the rough patches' grids hold more than :data:`MAX_TOTAL_GRID` nodes in
+    all, naming each patch's share."""
+    nodes = {k: _grid_nodes(f) ** 2 for k, f in enumerate(features) if f["type"] == "rough"}
+    total = sum(nodes.values())
+    if total > MAX_TOTAL_GRID:
+        shares = ", ".join(f"terrain[{k}]: {n:,}" for k, n in nodes.items())
+        raise ValueError(
+            f"terrain: the rough patches' grids have {total:,} nodes in all ({shares}), more "
+            f"than the budget of {MAX_TOTAL_GRID:,} (MAX_TOTAL_GRID, about 1 GB in PyBullet); "
+            "use larger cells, smaller patches or fewer of them"
+        )
 
 
 def _feature(k: int, spec: object) -> dict:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import abc
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 from types import MappingProxyType
@@ -106,11 +107,30 @@ class Trajectory(abc.ABC):
 
 def _direction(value: object) -> int:
     """``value`` as +1 (counter-clockwise) or -1 (clockwise), or ValueError."""
-    if isinstance(value, bool) or value not in (1, -1):
+    if isinstance(value, (bool, np.bool_)) or value not in (1, -1):
         raise ValueError(
             f"direction must be +1 (counter-clockwise) or -1 (clockwise), got {value!r}"
         )
     return int(value)  # type: ignore[call-overload]
+
+
+def _pairs(name: str, value: object, pair: str, least: int) -> FloatArray:
+    """``value`` as an (n, 2) float array, at least ``least`` rows, each entry a number (not a
+    string or a bool, which NumPy would read as numbers); ValueError naming the entry."""
+    rows = np.array(value, dtype=object)
+    if rows.ndim != 2 or rows.shape[1] != 2 or rows.shape[0] < least:
+        count = "one" if least == 1 else least
+        raise ValueError(
+            f"{name} must be a sequence of at least {count} {pair} pair(s), got {value!r:.80} "
+            f"(shape {rows.shape})"
+        )
+    for (i, j), entry in np.ndenumerate(rows):
+        if not isinstance(entry, numbers.Real) or isinstance(entry, (bool, np.bool_)):
+            raise ValueError(
+                f"{name}[{i}][{j}] must be a number, got {entry!r}; give {name} as {pair} pairs "
+                "of numbers"
+            )
+    return rows.astype(np.float64)
 
 
 def _set(obj: object, name: str, value: object) -> None:
@@ -556,14 +576,7 @@ class Waypoints(_ParametricTrajectory):
 
     @staticmethod
     def _validated_points(points: object) -> FloatArray:
-        try:
-            pts = np.array(points, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"points must be a sequence of (x, y) pairs, got {points!r}") from exc
-        if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2:
-            raise ValueError(
-                f"points must be a sequence of at least 2 (x, y) pairs, got shape {pts.shape}"
-            )
+        pts = _pairs("points", points, "(x, y)", 2)
         if not np.all(np.isfinite(pts)):
             raise ValueError("points must be finite numbers")
         gaps = np.hypot(*np.diff(pts, axis=0).T)
@@ -728,17 +741,7 @@ class Moves(Trajectory):
 
     @staticmethod
     def _validated_moves(moves: object) -> tuple[tuple[float, float], ...]:
-        try:
-            arr = np.array(moves, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(
-                f"moves must be a sequence of (distance, turn) pairs, got {moves!r}"
-            ) from exc
-        if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 1:
-            raise ValueError(
-                f"moves must be a sequence of at least one (distance m, turn rad) pair, got shape "
-                f"{arr.shape}"
-            )
+        arr = _pairs("moves", moves, "(distance m, turn rad)", 1)
         if not np.all(np.isfinite(arr)):
             raise ValueError("moves must be finite numbers")
         still = np.flatnonzero((arr[:, 0] == 0.0) & (arr[:, 1] == 0.0))

@@ -217,10 +217,19 @@ class AntiTip:
         on its drive wheels' rims (radius ``R``), the body turning by ``a`` about the axle,
         until a roller's centre, at ``(-distance, clearance + radius - R)`` from the axle, is
         ``radius`` above the floor: ``distance sin a + (R - clearance - radius) cos a
-        = R - radius``."""
+        = R - radius``. ValueError if they never reach it."""
         a, b = self.distance, wheel_radius - self.clearance - self.radius
         c = wheel_radius - self.radius
-        return math.asin(c / math.hypot(a, b)) - math.atan2(b, a)
+        reach = math.hypot(a, b)
+        if abs(c) > reach:
+            raise ValueError(
+                f"anti-tip rollers {a:g} m behind the axle, {self.clearance:g} m clear of the "
+                f"floor, of radius {self.radius:g} m never touch the floor on drive wheels of "
+                f"radius {wheel_radius:g} m: their centres are {reach:.3g} m from the axle, and "
+                f"reaching the floor as the chair rolls back takes {abs(c):.3g} m (wheel radius "
+                "- roller radius); move them further back (distance) or lower (clearance)"
+            )
+        return math.asin(c / reach) - math.atan2(b, a)
 
     def floor_points(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
         """The rollers' floor contacts once they touch, (left, right), in the body frame of

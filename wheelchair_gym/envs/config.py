@@ -12,6 +12,8 @@ import math
 import numbers
 from dataclasses import dataclass, field, fields, replace
 
+from numpy import bool_ as np_bool
+
 from wheelchair_gym.control.factory import CONTROLLER_NAMES
 from wheelchair_gym.control.tuned import check_gains
 from wheelchair_gym.dynamics.drive import DriveParams
@@ -34,6 +36,10 @@ POLICY_KEYS = (
 """Env keywords that belong to the policy being evaluated (how it acts and what it sees), not to
 the scenario."""
 MAX_OBS_HISTORY = 32
+TIP_MARGIN = math.radians(2.5)
+"""rad; how far the real plant's ``tip_angle`` must exceed the floor's own tilt (0, or a
+terrain ramp's slope): the chair rocks 2.0 deg crossing a 20 mm door threshold, and a tip test
+within that counts every episode as tipped."""
 
 
 @dataclass(frozen=True)
@@ -239,12 +245,13 @@ def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
         )
     if "localization" in values:
         choice("real_plant.localization", values["localization"], LOCALIZATIONS)
-    if "gyro" in values and not isinstance(values["gyro"], bool):
-        raise ValueError(f"real_plant.gyro must be true or false, got {values['gyro']!r}")
-    if "brakes" in values and not isinstance(values["brakes"], bool):
-        raise ValueError(
-            "real_plant.brakes must be True (the robot's parking brakes) or False (none: a zero "
-            f"command freewheels), got {values['brakes']!r}"
+    if "gyro" in values:
+        values["gyro"] = flag("real_plant.gyro", values["gyro"])
+    if "brakes" in values:
+        values["brakes"] = flag(
+            "real_plant.brakes (True: the robot's parking brakes; False: none, a zero command "
+            "freewheels)",
+            values["brakes"],
         )
     if "anti_tip" in values:
         values["anti_tip"] = _anti_tip(base.anti_tip, values["anti_tip"])
@@ -257,6 +264,8 @@ def _real_plant(base: RealPlant, overrides: object) -> RealPlant:
 def _anti_tip(base: AntiTip | None, value: object) -> AntiTip | None:
     """``real_plant.anti_tip``: False/None removes the rollers, True keeps the robot's, a dict
     changes some of their fields."""
+    if isinstance(value, np_bool):
+        value = bool(value)
     if value is None or value is False:
         return None
     if base is None and (value is True or isinstance(value, dict)):
@@ -307,6 +316,63 @@ def _spread(spread: dict, value: object, drive: DriveParams) -> dict:
     return out
 
 
+def _check_real_plant(real: RealPlant, robot: RobotSpec, terrain: tuple) -> None:
+    """ValueError if the resolved real plant cannot run a task on ``robot`` over ``terrain``:
+    its drivetrain, its anti-tip rollers or its tip test."""
+    _check_drive_friction(real, robot)
+    if real.anti_tip is not None:
+        try:
+            real.anti_tip.rest_pitch(robot.params.wheel_radius)
+        except ValueError as exc:
+            raise ValueError(f"real_plant.anti_tip: {exc}") from None
+    _check_tip_angle(real.tip_angle, terrain, robot.real.tip_angle)
+
+
+def _check_drive_friction(real: RealPlant, robot: RobotSpec) -> None:
+    """ValueError if the drivetrain's friction at the robot's top speed (the spread's highest
+    draw included) reaches the controllers' torque limit: no command could drive the wheels."""
+    drive, spread = real.drive, real.spread
+    coulomb = spread.get("drive.coulomb_friction", (drive.coulomb_friction,) * 2)[1]
+    viscous = spread.get("drive.viscous_friction", (drive.viscous_friction,) * 2)[1]
+    top_speed = robot.envelope.speed[0]
+    wheel_speed = top_speed / robot.params.wheel_radius
+    friction = coulomb + viscous * wheel_speed
+    limit = robot.params.torque_limit
+    if friction >= limit:
+        default = robot.real.drive
+        raise ValueError(
+            f"real_plant.drive: coulomb_friction {coulomb:g} N m + viscous_friction {viscous:g} "
+            f"N m s/rad (the highest the plant draws) x {wheel_speed:.3g} rad/s (the wheels at "
+            f"{robot.name}'s top speed, {top_speed:g} m/s) = {friction:.4g} N m of drivetrain "
+            "friction, at or beyond the "
+            f"controllers' torque limit of {limit:g} N m: no command could drive the wheels; "
+            f"lower them ({robot.name}'s are {default.coulomb_friction:g} N m and "
+            f"{default.viscous_friction:g} N m s/rad)"
+        )
+
+
+def _check_tip_angle(angle: float, terrain: tuple, default: float) -> None:
+    """ValueError unless the tip test's ``angle`` exceeds the floor's own tilt (its steepest
+    terrain ramp, 0 without) by :data:`TIP_MARGIN`; ``default`` is the robot's."""
+    ramps = [
+        (math.atan(f["rise"] / f["length"]), k)
+        for k, f in enumerate(terrain)
+        if f["type"] == "ramp"
+    ]
+    floor, where = max(ramps, default=(0.0, None))
+    need = floor + TIP_MARGIN
+    if angle > need:
+        return
+    tilt = "a level floor" if where is None else f"terrain[{where}]'s ramp ({floor:.4g} rad)"
+    raise ValueError(
+        f"real_plant.tip_angle {angle:g} rad would count the chair's own tilt as a tip: on "
+        f"{tilt} it rocks about 2 deg more crossing a door threshold, so episodes would end as "
+        f"tipped; give it above {need:.4g} rad (a margin of {TIP_MARGIN:.4g} rad above the "
+        f"floor's tilt), in radians (the robot's is {default:.4g}, {math.degrees(default):.3g} "
+        "deg)"
+    )
+
+
 def registered_kwargs(env_id: str, **overrides) -> dict:
     """The keyword arguments of ``env_id``: its registered defaults, then ``overrides``."""
     if env_id not in ENV_IDS:
@@ -351,7 +417,7 @@ def make_config(**kwargs) -> TrackingConfig:
             number(f"disturbance.{key}", value, -1e4, 1e4)
         kwargs["disturbance"] = SinusoidalDisturbance(**{k: float(v) for k, v in d.items()})
     cfg = TrackingConfig(**kwargs)
-    flag("randomize", cfg.randomize)
+    object.__setattr__(cfg, "randomize", flag("randomize", cfg.randomize))
     choice("robot", cfg.robot, tuple(ROBOTS))
     choice("backend", cfg.backend, BACKENDS)
     choice("trajectory", cfg.trajectory, TRAJECTORY_NAMES)
@@ -441,8 +507,7 @@ def make_config(**kwargs) -> TrackingConfig:
                 "backend='analytic'; on PyBullet use push"
             )
     choice("plant", cfg.plant, PLANTS)
-    if not isinstance(cfg.allow_infeasible, bool):
-        raise ValueError(f"allow_infeasible must be True or False, got {cfg.allow_infeasible!r}")
+    object.__setattr__(cfg, "allow_infeasible", flag("allow_infeasible", cfg.allow_infeasible))
     if cfg.real_plant and cfg.plant != "real":
         raise ValueError("real_plant overrides need plant='real'")
     real = cfg.real_plant_resolved  # raises ValueError naming a bad override
@@ -458,6 +523,8 @@ def make_config(**kwargs) -> TrackingConfig:
             "analytic model is a flat floor; use backend='pybullet' or drop terrain"
         )
     check_start_clear(terrain, cfg.make_trajectory().initial_pose(), start_clearance(robot))
+    if cfg.plant == "real":
+        _check_real_plant(real, cfg.robot_spec, terrain)
     if cfg.backend == "analytic" and (cfg.slope or cfg.cross_slope):
         raise ValueError(
             "slope and cross_slope need backend='pybullet' (the analytic model is flat)"

@@ -17,9 +17,13 @@ A suite file::
 The env keywords are checked exactly as ``gym.make`` checks them
 (:func:`wheelchair_gym.envs.config.make_config`), merged over the env id's registered defaults, so a
 wrong key, type or physical range is rejected when the file is loaded, with the file, the scenario,
-the field and the reason. The policy's keys (:data:`wheelchair_gym.envs.config.POLICY_KEYS`) and
-``render_mode`` belong to the policy and the viewer, not the scenario, and are refused. The
-shipped suites live in ``wheelchair_gym/suites``.
+the field and the reason; so is a reference the real plant cannot follow (the check an env makes
+when it is built, :func:`wheelchair_gym.envs.feasibility.check_reference`), before any episode of
+any scenario runs. The policy's keys (:data:`wheelchair_gym.envs.config.POLICY_KEYS`) and
+``render_mode`` belong to the policy and the viewer, not the scenario, and are refused. The file is
+read strictly (:func:`wheelchair_gym.validation.load_yaml`: no key twice in a mapping, no alias
+bombs), and scenario names must differ in more than letter case. The shipped suites live in
+``wheelchair_gym/suites``.
 """
 
 from __future__ import annotations
@@ -28,11 +32,13 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-import yaml
-
 from wheelchair_gym.envs import ENV_IDS
-from wheelchair_gym.envs.config import POLICY_KEYS, env_config
+from wheelchair_gym.envs.config import POLICY_KEYS, TrackingConfig, env_config
+from wheelchair_gym.envs.core import PREVIEW_TIMES
+from wheelchair_gym.envs.feasibility import check_reference
+from wheelchair_gym.envs.stages import Reference
 from wheelchair_gym.io import check_name
+from wheelchair_gym.validation import load_yaml
 
 SUITE_KEYS = {"name", "description", "seeds", "scenarios"}
 SCENARIO_KEYS = {"name", "env_id", "description", "seeds", "env"}
@@ -121,12 +127,38 @@ def _text(value: object, where: str, key: str) -> str:
     return value
 
 
+def _description(data: dict, where: str) -> str:
+    """The optional ``description``: a string (YAML text, not a list or a mapping); empty
+    when left blank."""
+    value = data.get("description")
+    if value is None:
+        return ""
+    if not isinstance(value, str):
+        _fail(where, f"description must be a string of text, got a {type(value).__name__}")
+    return value
+
+
+def _refuse_case_twins(names: list[str], source: str) -> None:
+    """ValueError if two scenario names are equal or differ only in letter case: each names
+    the folder of its episode files, and macOS and Windows folders ignore case."""
+    seen: dict[str, str] = {}
+    for name in names:
+        twin = seen.get(name.casefold())
+        seen[name.casefold()] = name
+        if twin is None:
+            continue
+        if twin == name:
+            _fail(source, f"scenario names must be unique; repeated: [{name!r}]: rename one")
+        _fail(
+            source,
+            f"scenario names {twin!r} and {name!r} differ only in letter case; their episode "
+            "folders would be one on macOS and Windows: rename one",
+        )
+
+
 def parse_suite(text: str, source: str) -> Suite:
     """Parse and validate a suite from YAML ``text``; ``source`` names it in error messages."""
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{source}: not valid YAML ({exc})") from None
+    data = load_yaml(text, source)
     if not isinstance(data, dict):
         _fail(source, f"a suite must be a mapping with keys {sorted(SUITE_KEYS)}")
     unknown = sorted(set(data) - SUITE_KEYS)
@@ -137,12 +169,10 @@ def parse_suite(text: str, source: str) -> Suite:
     raw = data.get("scenarios")
     if not isinstance(raw, list) or not raw:
         _fail(source, "scenarios must be a non-empty list of scenario mappings")
+    description = _description(data, source)
     scenarios = [_scenario(item, i, default_seeds, source) for i, item in enumerate(raw)]
-    names = [s.name for s in scenarios]
-    duplicated = sorted({n for n in names if names.count(n) > 1})
-    if duplicated:
-        _fail(source, f"scenario names must be unique; repeated: {duplicated}")
-    return Suite(name, tuple(scenarios), str(data.get("description", "")), source)
+    _refuse_case_twins([s.name for s in scenarios], source)
+    return Suite(name, tuple(scenarios), description, source)
 
 
 def _scenario(item: object, index: int, default_seeds: tuple[int, ...], source: str) -> Scenario:
@@ -172,8 +202,27 @@ def _scenario(item: object, index: int, default_seeds: tuple[int, ...], source: 
             f"{policy_keys} belong to the policy being evaluated, not to the scenario; remove them",
         )
     try:
-        env_config(env_id, **env)
+        config = env_config(env_id, **env)
     except (ValueError, TypeError) as exc:
         _fail(f"{where}: env", str(exc))
+    _check_feasible(config, where)
     seeds = _seeds(item["seeds"], f"{where}: seeds") if "seeds" in item else default_seeds
-    return Scenario(name, env_id, dict(env), seeds, str(item.get("description", "")))
+    return Scenario(name, env_id, dict(env), seeds, _description(item, where))
+
+
+def _check_feasible(config: TrackingConfig, where: str) -> None:
+    """The real plant's feasibility check of the scenario's reference, on the table its env
+    samples (every control instant of an episode and of the path preview beyond)."""
+    if config.plant != "real" or config.allow_infeasible:
+        return
+    dt = config.control_dt
+    steps = int(round(config.duration / dt)) + int(round(PREVIEW_TIMES[-1] / dt))
+    table = Reference(config.make_trajectory(), dt, steps).table
+    try:
+        check_reference(config, table, dt)
+    except ValueError as exc:
+        _fail(
+            f"{where}: env (trajectory {config.trajectory!r}, trajectory_kwargs "
+            f"{config.trajectory_kwargs})",
+            f"{exc} (allow_infeasible: true in the scenario's env)",
+        )

@@ -12,7 +12,11 @@ objective is the shared evaluator's metric of the run's last periodic evaluation
   space and trained for every seed in turn, reporting each evaluation; an unpromising trial is
   pruned (Optuna's MedianPruner locally; Ray Tune's ASHA scheduler with Tune's OptunaSearch on
   Ray). The study lives in ``OUT/study.db``: a sweep started again runs the trials still missing
-  and retries a trial that was killed with the same config.
+  and retries a trial that was killed with the same config. Every entry of the space is checked
+  before the first trial: its every choice and both ends of its range must make a valid config
+  (:meth:`Sweep.resolve`, hyperparameter ranges included). Locally, a trial whose combination
+  of values the config checks refuse is failed and the search goes on; one that raises is
+  failed (not queued again) and the error stops the search.
 
 The summary (:func:`summarize`: every run's config, seed, status and final metrics; per config
 the objective's mean over seeds; the best config among those whose every seed completed) is
@@ -24,10 +28,13 @@ from __future__ import annotations
 import copy
 import csv
 import hashlib
+import inspect
 import io
 import itertools
 import json
 import math
+import numbers
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +48,7 @@ from wheelchair_gym.io import write_json_atomic, write_text_atomic
 from wheelchair_gym.training.callbacks import EVAL_METRICS
 from wheelchair_gym.training.config import TrainConfig, load_config, parse_config
 from wheelchair_gym.training.trainer import train
+from wheelchair_gym.validation import finite, flag, integer, load_yaml, number, positive_int
 
 OBJECTIVES = (*EVAL_METRICS, "tipped")
 """Metrics a sweep may minimise (the ``eval/*`` means of the training evaluations)."""
@@ -106,39 +114,142 @@ def load_space(path: str | Path) -> dict:
             f"--space {path} does not exist; give a YAML file of dotted config keys, e.g. "
             "'hyperparameters.learning_rate: {low: 1.0e-5, high: 1.0e-3, log: true}'"
         )
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise ValueError(f"--space {path}: not valid YAML ({exc})") from None
+    data = load_yaml(path.read_text(encoding="utf-8"), f"--space {path}")
     return space_from_dict(data, f"--space {path}")
 
 
 def space_from_dict(data: object, where: str) -> dict:
     """A search space (key -> ``{low, high[, log]}`` or ``{choices: [...]}``) as Optuna
-    distributions; ``where`` names its source in errors."""
-    import optuna
-
+    distributions, each entry checked; ``where`` names its source in errors."""
     if not isinstance(data, dict) or not data:
         raise ValueError(f"{where} must map keys to ranges, got {data!r}")
     space = {}
     for key, spec in data.items():
-        at = f"{where}: {key}"
-        if not isinstance(spec, dict):
-            raise ValueError(f"{at} must be {{low, high[, log]}} or {{choices}}, got {spec!r}")
-        if set(spec) == {"choices"} and isinstance(spec["choices"], list) and spec["choices"]:
-            space[key] = optuna.distributions.CategoricalDistribution(spec["choices"])
-            continue
-        if not {"low", "high"} <= set(spec) <= {"low", "high", "log"}:
-            raise ValueError(f"{at} must be {{low, high[, log]}} or {{choices}}, got {spec!r}")
-        low, high, log = spec["low"], spec["high"], bool(spec.get("log", False))
-        try:
-            if isinstance(low, int) and isinstance(high, int):
-                space[key] = optuna.distributions.IntDistribution(low, high, log=log)
-            else:
-                space[key] = optuna.distributions.FloatDistribution(low, high, log=log)
-        except (ValueError, TypeError) as exc:
-            raise ValueError(f"{at}: {exc}") from None
+        if not isinstance(key, str) or not key:
+            raise ValueError(f"{where}: the key {key!r} must be a dotted config key")
+        space[key] = _distribution(f"{where}: {key}", spec)
     return space
+
+
+def _distribution(at: str, spec: object):
+    """One entry of a search space as an Optuna distribution: ``{choices: [...]}``, or an
+    integer range when both bounds are integers, else a float range."""
+    import optuna
+
+    form = "{low, high[, log]} or {choices: [...]}"
+    if isinstance(spec, dict) and set(spec) == {"choices"}:
+        return optuna.distributions.CategoricalDistribution(_choices(at, spec["choices"]))
+    if not (isinstance(spec, dict) and {"low", "high"} <= set(spec) <= {"low", "high", "log"}):
+        raise ValueError(f"{at} must be {form}, got {spec!r}")
+    low, high = spec["low"], spec["high"]
+    for end, value in (("low", low), ("high", high)):
+        finite(f"{at}: {end}", value)
+    if low > high:
+        raise ValueError(f"{at}: low {low!r} is above high {high!r}; swap them")
+    log = flag(f"{at}: log (unquoted true or false)", spec.get("log", False))
+    whole = all(isinstance(v, numbers.Integral) for v in (low, high))
+    kind = optuna.distributions.IntDistribution if whole else optuna.distributions.FloatDistribution
+    try:
+        return kind(low, high, log=log)
+    except ValueError as exc:
+        raise ValueError(f"{at}: {exc}") from None
+
+
+def _choices(at: str, choices: object) -> list:
+    """``choices``: a non-empty list of what Optuna can store (numbers, strings, booleans,
+    null)."""
+    if not isinstance(choices, list) or not choices:
+        raise ValueError(f"{at}: choices must be a non-empty list, got {choices!r}")
+    for i, choice in enumerate(choices):
+        if choice is not None and not isinstance(choice, (bool, int, float, str)):
+            raise ValueError(
+                f"{at}: choices[{i}] = {choice!r} is a {type(choice).__name__}; a choice must "
+                "be a number, a string, true/false or null"
+            )
+    return choices
+
+
+def check_space(sweep: Sweep, space: dict) -> None:
+    """ValueError unless every choice and both ends of every range of ``space`` make a valid
+    config (:meth:`Sweep.resolve`), naming the entry and the value."""
+    for key, dist in space.items():
+        for label, value in _extremes(dist):
+            try:
+                sweep.resolve({key: value})
+            except ValueError as exc:
+                raise ValueError(
+                    f"--space entry {key}: its {label} {value!r} is refused: {exc}"
+                ) from None
+
+
+def _extremes(dist) -> list[tuple[str, Any]]:
+    """The values of a distribution that bound what it samples: its choices, or its ends."""
+    if hasattr(dist, "choices"):
+        return [(f"choices[{i}]", choice) for i, choice in enumerate(dist.choices)]
+    return [("low", dist.low), ("high", dist.high)]
+
+
+# ---------------------------------------------------------------------------- hyperparameters
+
+
+def _defaults(config: TrainConfig) -> dict[str, Any]:
+    """The algorithm's hyperparameters and their defaults (its constructor's signature)."""
+    import stable_baselines3 as sb3
+
+    parameters = inspect.signature(getattr(sb3, config.algorithm)).parameters
+    return {name: p.default for name, p in parameters.items()}
+
+
+def check_hyperparameters(config: TrainConfig) -> None:
+    """ValueError naming a hyperparameter of the wrong type or outside its valid range."""
+    _check_hyperparameter_types(config)
+    _check_hyperparameter_ranges(config)
+
+
+def _check_hyperparameter_types(config: TrainConfig) -> None:
+    """Each hyperparameter given of its default's kind: a bool, an integer or a number."""
+    defaults = _defaults(config)
+    for name, value in config.hyperparameters.items():
+        default, at = defaults[name], f"hyperparameters.{name}"
+        if isinstance(default, bool):
+            flag(at, value)
+        elif isinstance(default, int):
+            integer(at, value)
+        elif isinstance(default, float):
+            finite(at, value)
+
+
+def _check_hyperparameter_ranges(config: TrainConfig) -> None:
+    """A learning rate in (0, 1], a discount or smoothing factor in [0, 1], counts >= 1, a PPO
+    rollout (``n_steps x n_envs``) no longer than the training, a batch no larger than the
+    data it is drawn from (the rollout, or SAC's replay buffer)."""
+    given, defaults = config.hyperparameters, _defaults(config)
+    if "learning_rate" in given:
+        number("hyperparameters.learning_rate", given["learning_rate"], 0.0, 1.0, open_low=True)
+    for name in ("gamma", "gae_lambda", "tau"):
+        if name in given:
+            number(f"hyperparameters.{name}", given[name], 0.0, 1.0)
+    for name in ("n_epochs", "n_steps", "buffer_size", "batch_size"):
+        if name in given:
+            positive_int(f"hyperparameters.{name}", given[name])
+    size = {**defaults, **given}
+    if config.algorithm == "PPO":
+        pool = size["n_steps"] * config.n_envs
+        source = f"the rollout it is drawn from (n_steps x n_envs = {size['n_steps']} x "
+        source += f"{config.n_envs})"
+        if pool > config.total_timesteps:
+            raise ValueError(
+                f"hyperparameters.n_steps {size['n_steps']} x n_envs {config.n_envs} = {pool} "
+                f"steps a rollout, more than total_timesteps {config.total_timesteps}; at most "
+                f"{config.total_timesteps // config.n_envs}"
+            )
+    else:
+        pool, source = size["buffer_size"], "the replay buffer it is drawn from (buffer_size)"
+    if size["batch_size"] > pool:
+        raise ValueError(
+            f"hyperparameters.batch_size {size['batch_size']} is more than {source}, {pool}; "
+            f"at most {pool}"
+        )
 
 
 # ---------------------------------------------------------------------------- runs
@@ -177,11 +288,14 @@ class Sweep:
     out: Path
 
     def resolve(self, overrides: dict[str, Any]) -> TrainConfig:
-        """The validated config of ``overrides``; a ValueError naming the key otherwise."""
+        """The validated config of ``overrides`` (hyperparameter ranges included,
+        :func:`check_hyperparameters`); a ValueError naming the key otherwise."""
         try:
-            return parse_config(apply_overrides(self.base, overrides), self.source)
+            config = parse_config(apply_overrides(self.base, overrides), self.source)
+            check_hyperparameters(config)
         except ValueError as exc:
             raise ValueError(f"config {overrides}: {exc}") from None
+        return config
 
     def folder(self, overrides: dict[str, Any], seed: int) -> Path:
         return self.out / "runs" / f"{config_id(overrides)}-seed{seed}"
@@ -357,6 +471,70 @@ def open_study(folder: Path, name: str, seed: int, pruner):
     return study, storage
 
 
+def _fits(params: dict[str, Any], space: dict) -> bool:
+    """Whether every parameter of ``params`` is one ``space`` can sample."""
+    for key, value in params.items():
+        dist = space.get(key)
+        if dist is None:
+            return False
+        if hasattr(dist, "choices"):
+            if value not in dist.choices:
+                return False
+        elif not (isinstance(value, (int, float)) and dist.low <= value <= dist.high):
+            return False
+    return True
+
+
+def _ask(study, space: dict):
+    """The study's next trial over ``space``; a queued trial whose parameters do not fit it
+    (queued under another space) is failed, not run."""
+    import optuna
+
+    waiting = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.WAITING,))
+    for queued in waiting:  # in the order the study hands them out
+        params = queued.system_attrs.get("fixed_params", {})
+        if _fits(params, space):
+            break
+        study.tell(study.ask(), state=optuna.trial.TrialState.FAIL)
+        warnings.warn(
+            f"trial {queued.number} of the study was queued with {params}, which --space cannot "
+            "sample; it is failed instead of run",
+            stacklevel=2,
+        )
+    return study.ask(space)
+
+
+def _run_trial(sweep: Sweep, study, trial) -> None:
+    """Train a trial's config for every seed, reporting each evaluation, and tell the study how
+    it ended: complete, pruned, or failed: a combination of values the config checks refuse
+    (the search goes on) or an error (raised). An interrupt leaves it running: the next sweep
+    queues it again."""
+    import optuna
+
+    try:
+        sweep.resolve(trial.params)
+    except ValueError as exc:
+        study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        warnings.warn(f"trial {trial.number} is failed, not trained: {exc}", stacklevel=2)
+        return
+    steps = itertools.count()
+
+    def report(value: float) -> None:
+        trial.report(value, next(steps))
+        if trial.should_prune():
+            raise optuna.TrialPruned()
+
+    try:
+        value = sweep.train_config(trial.params, report)
+    except optuna.TrialPruned:
+        study.tell(trial, state=optuna.trial.TrialState.PRUNED)
+        return
+    except Exception:
+        study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        raise
+    study.tell(trial, value)
+
+
 def _finished(study) -> int:
     import optuna
 
@@ -372,28 +550,14 @@ def run_search(
 
     if not isinstance(n_trials, int) or n_trials < 1:
         raise ValueError(f"--search must be a number of trials >= 1, got {n_trials!r}")
-    for key, dist in space.items():  # a wrong key fails now, not in a trial
-        sweep.resolve({key: dist.choices[0] if hasattr(dist, "choices") else dist.low})
+    check_space(sweep, space)
     study, storage = _study(sweep)
     remaining = n_trials - _finished(study)
     if remaining <= 0:
         return
     if executor == "local":
         for _ in range(remaining):
-            trial = study.ask(space)
-            steps = itertools.count()
-
-            def report(value: float, trial=trial, steps=steps) -> None:
-                trial.report(value, next(steps))
-                if trial.should_prune():
-                    raise optuna.TrialPruned()
-
-            try:
-                value = sweep.train_config(trial.params, report)
-            except optuna.TrialPruned:
-                study.tell(trial, state=optuna.trial.TrialState.PRUNED)
-                continue
-            study.tell(trial, value)
+            _run_trial(sweep, study, _ask(study, space))
         return
     from ray import tune
     from ray.tune.schedulers import ASHAScheduler
