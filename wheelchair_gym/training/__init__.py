@@ -6,7 +6,21 @@ periodically through the shared evaluator and checkpoints (:mod:`.callbacks`,
 curves from the tensorboard logs; :mod:`.cli` adds the ``train`` command.
 """
 
-from wheelchair_gym.training.config import TrainConfig, load_config
-from wheelchair_gym.training.trainer import TrainResult, train
+import importlib
 
-__all__ = ["TrainConfig", "TrainResult", "load_config", "train"]
+_EXPORTS = {
+    "TrainConfig": "config",
+    "load_config": "config",
+    "TrainResult": "trainer",
+    "train": "trainer",
+}
+"""The package's names and their modules, imported on first use: the trainer imports torch and
+stable-baselines3 (the rl extra), which commands that train nothing never need."""
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+import sys
 from collections import defaultdict
 from pathlib import Path
 
@@ -44,13 +45,18 @@ def publish(run: Path, dest: Path, name: str, extra: dict) -> Path:
 
 def publish_best(runs_root: Path, dest: Path) -> list[Path]:
     """Publish the best seed of every agent name under ``runs_root``."""
+    if not Path(runs_root).is_dir():
+        raise ValueError(f"{runs_root} is not a folder: give the folder that holds the run folders")
     groups: dict[str, list[Path]] = defaultdict(list)
     for run in sorted(Path(runs_root).iterdir()):
         match = RUN_NAME.match(run.name)
         if run.is_dir() and match and (run / "agent.zip").exists():
             groups[match["agent"]].append(run)
     if not groups:
-        raise ValueError(f"no finished run folders <agent>_s<seed> under {runs_root}")
+        raise ValueError(
+            f"no finished run folders <agent>_s<seed> (with agent.zip) in {runs_root}: give the "
+            "folder that holds the folders of `train --out`, each named <agent>_s<seed>"
+        )
     published = []
     for name, runs in sorted(groups.items()):
         best = min(runs, key=lambda r: best_key(final_evaluation(r)))
@@ -68,7 +74,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("runs", help="folder of run folders <agent>_s<seed>")
     parser.add_argument("dest", help="where the agents go, e.g. wheelchair_gym/agents")
     args = parser.parse_args(argv)
-    for path in publish_best(Path(args.runs), Path(args.dest)):
+    try:
+        published = publish_best(Path(args.runs), Path(args.dest))
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    for path in published:
         print(path)
     return 0
 

@@ -33,15 +33,20 @@ def best_key(summary: dict[str, float]) -> tuple[float, float, float]:
 
 
 class _Periodic(BaseCallback):
-    """Calls :meth:`_act` at rollout starts every ``freq`` env steps and at training end."""
+    """Calls :meth:`_act` at rollout starts every ``freq`` env steps and at training end.
 
-    def __init__(self, freq: int) -> None:
+    :param last_step: the step it last acted at in an earlier, resumed part of the run (None:
+        the step training starts at).
+    """
+
+    def __init__(self, freq: int, last_step: int | None = None) -> None:
         super().__init__()
         self.freq = freq
-        self.last_step: int | None = None
+        self.last_step = last_step
 
     def _on_training_start(self) -> None:
-        self.last_step = self.num_timesteps  # a resumed run acted at its checkpoint already
+        if self.last_step is None:
+            self.last_step = self.num_timesteps
 
     def _on_rollout_start(self) -> None:
         if self.num_timesteps - self.last_step >= self.freq:
@@ -79,6 +84,7 @@ class EvalCallback(_Periodic):
     :param best_dir: where the best agent goes.
     :param metadata: the agent sidecar's contents (``num_timesteps`` is added).
     :param best: the best summary of an earlier, resumed part of this run.
+    :param last_step: the step of that part's last evaluation.
     """
 
     def __init__(
@@ -90,8 +96,9 @@ class EvalCallback(_Periodic):
         best_dir: Path,
         metadata: dict[str, Any],
         best: dict[str, float] | None = None,
+        last_step: int | None = None,
     ) -> None:
-        super().__init__(freq)
+        super().__init__(freq, last_step)
         self.env, self.normalizer, self.seeds = env, normalizer, seeds
         self.best_dir, self.metadata, self.best = Path(best_dir), metadata, best
         self.history: list[dict[str, Any]] = []
@@ -139,7 +146,8 @@ class CheckpointCallback(_Periodic):
 
     :param root: the checkpoints folder.
     :param normalizer: the training env's VecNormalize (saved with the model).
-    :param evaluation: the run's EvalCallback, whose best summary goes into the checkpoint.
+    :param evaluation: the run's EvalCallback, whose best summary and last step go into the
+        checkpoint.
     :param history_path: the run's ``eval_history.json``.
     :param earlier: the evaluations of an earlier, resumed part of this run.
     """
@@ -159,4 +167,5 @@ class CheckpointCallback(_Periodic):
 
     def _act(self) -> None:
         write_json_atomic(self.history_path, self.earlier + self.evaluation.history)
-        save_checkpoint(self.model, self.normalizer, self.root, {"best": self.evaluation.best})
+        state = {"best": self.evaluation.best, "last_eval": self.evaluation.last_step}
+        save_checkpoint(self.model, self.normalizer, self.root, state)

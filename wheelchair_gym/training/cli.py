@@ -5,15 +5,22 @@ from __future__ import annotations
 import argparse
 
 from rich.console import Console
+from rich.markup import escape
 
 
 def cmd_train(args: argparse.Namespace, console: Console) -> int:
-    """Train (or resume) the agent of ``--config`` into ``--out``; ValueError on a bad config."""
-    from wheelchair_gym.training.trainer import train
+    """Train (or resume) the agent of ``--config`` into ``--out``; ValueError on a bad config.
+    Ctrl-C ends it with exit status 130 and says where a rerun resumes."""
+    from wheelchair_gym.training.trainer import Interrupted, train
 
-    result = train(
-        args.config, args.out, timesteps=args.timesteps, seed=args.seed, progress=not args.quiet
-    )
+    try:
+        result = train(
+            args.config, args.out, timesteps=args.timesteps, seed=args.seed, progress=not args.quiet
+        )
+    except KeyboardInterrupt as exc:
+        console.print(escape(str(exc) if isinstance(exc, Interrupted) else "interrupted"))
+        console.print("run the same command again to resume")
+        return 130
     if result.resumed_from == result.num_timesteps:
         console.print(
             f"nothing to train: {args.out} holds {result.num_timesteps} env steps already "
@@ -41,7 +48,8 @@ def register_cli(subparsers: argparse._SubParsersAction) -> None:
 
     parser = subparsers.add_parser(
         "train",
-        help="train an RL agent from a YAML config (resumes a run found in --out)",
+        help="train an RL agent from a YAML config (resumes a run found in --out; needs the rl "
+        'extra: pip install "wheelchair-gym[rl]")',
     )
     parser.add_argument(
         "--config",

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import sys
 from collections import defaultdict
 from pathlib import Path
 
@@ -139,16 +140,56 @@ def plot_agent(agent: str, runs: dict[int, Path], out_png: Path) -> Path:
     return save_atomic(Path(out_png), lambda tmp: fig.savefig(tmp, format="png", dpi=100))
 
 
-def plot_all(runs_root: Path, out_dir: Path, level: float | None = None) -> list[Path]:
-    """A PNG per agent for the run folders ``<agent>_s<seed>`` under ``runs_root``; also an
-    index ``out_dir/README.md`` listing them, with the cost table (:func:`cost_table`)."""
+def misnamed(runs_root: Path) -> list[Path]:
+    """The folders under ``runs_root`` with a ``tb/`` folder but a name other than
+    ``<agent>_s<seed>`` (their curves are not drawn)."""
+    return [
+        run
+        for run in sorted(Path(runs_root).iterdir())
+        if (run / "tb").is_dir() and not RUN_NAME.match(run.name)
+    ]
+
+
+def _no_runs(root: Path) -> str:
+    """Why ``root`` yields no curves, and what to give instead."""
+    if (root / "tb").is_dir():
+        return (
+            f"{root} is a run folder itself: give the folder that holds the run folders "
+            f"({root.parent}), each named <agent>_s<seed>"
+        )
+    wrong = misnamed(root)
+    if wrong:
+        return (
+            f"no run folder in {root} is named <agent>_s<seed>: rename "
+            f"{', '.join(p.name for p in wrong)} so, with the seed it was trained with (e.g. "
+            f"{wrong[0].name}_s0)"
+        )
+    return (
+        f"{root} holds no run folders <agent>_s<seed> with a tb/ folder: give the folder "
+        "that holds the folders of `train --out`"
+    )
+
+
+def find_runs(runs_root: Path) -> dict[str, dict[int, Path]]:
+    """``agent -> seed -> run folder`` of the run folders ``<agent>_s<seed>`` with a ``tb/``
+    folder under ``runs_root``; a ValueError saying what to give where there are none."""
+    root = Path(runs_root)
+    if not root.is_dir():
+        raise ValueError(f"{root} is not a folder: give the folder that holds the run folders")
     groups: dict[str, dict[int, Path]] = defaultdict(dict)
-    for run in sorted(Path(runs_root).iterdir()):
+    for run in sorted(root.iterdir()):
         match = RUN_NAME.match(run.name)
         if run.is_dir() and match and (run / "tb").is_dir():
             groups[match["agent"]][int(match["seed"])] = run
     if not groups:
-        raise ValueError(f"no run folders <agent>_s<seed> with a tb/ folder under {runs_root}")
+        raise ValueError(_no_runs(root))
+    return groups
+
+
+def plot_all(runs_root: Path, out_dir: Path, level: float | None = None) -> list[Path]:
+    """A PNG per agent for the run folders ``<agent>_s<seed>`` under ``runs_root``; also an
+    index ``out_dir/README.md`` listing them, with the cost table (:func:`cost_table`)."""
+    groups = find_runs(runs_root)
     pngs = [plot_agent(a, runs, Path(out_dir) / f"{a}.png") for a, runs in groups.items()]
     option = "" if level is None else f" --level {level:g}"
     what = "the run's step-0 value" if level is None else f"{level:g} m"
@@ -176,7 +217,14 @@ def main(argv: list[str] | None = None) -> int:
         help="the rmse_pos (m) the cost table times each run to (default: its step-0 value)",
     )
     args = parser.parse_args(argv)
-    for png in plot_all(Path(args.runs), Path(args.out), args.level):
+    try:
+        pngs = plot_all(Path(args.runs), Path(args.out), args.level)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    for run in misnamed(Path(args.runs)):
+        print(f"skipped {run}: not named <agent>_s<seed>", file=sys.stderr)
+    for png in pngs:
         print(png)
     return 0
 

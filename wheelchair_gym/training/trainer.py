@@ -11,12 +11,15 @@ Output folder layout::
     eval_history.json            every evaluation's means
 
 Started again with the same arguments, ``train`` loads the last checkpoint (model, VecNormalize
-statistics, replay buffer) and trains the remaining ``total_timesteps - num_timesteps`` steps
-with ``reset_num_timesteps=False``; a larger ``total_timesteps`` trains a finished run further.
-``total_timesteps`` is rounded up to what SB3 runs (whole rollouts), so that the progress bar and
-the result agree. A folder holding a run of another config or seed is refused, naming what
-differs. ``eval_history.json`` is rewritten before every checkpoint, so a killed run keeps the
-evaluations its checkpoint has seen.
+statistics, the env mid-episode, the RNGs, replay buffer: see training.checkpoints) and trains
+the remaining ``total_timesteps - num_timesteps`` steps with ``reset_num_timesteps=False``, ending
+with the agent an uninterrupted run ends with; a larger ``total_timesteps`` trains a finished run
+further. ``total_timesteps`` is rounded up to what SB3 runs (whole rollouts), so that the
+progress bar and the result agree. A folder holding a run of another config or seed is refused,
+naming what differs, and so is a final agent without a checkpoint to resume from (training from
+step 0 would overwrite it). ``eval_history.json`` is rewritten before every checkpoint, so a
+killed run keeps the evaluations its checkpoint has seen. Ctrl-C raises :class:`Interrupted`,
+which says where a rerun resumes.
 """
 
 from __future__ import annotations
@@ -31,7 +34,6 @@ import gymnasium as gym
 import stable_baselines3 as sb3
 import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
-from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.type_aliases import TrainFrequencyUnit
 from stable_baselines3.common.vec_env import VecNormalize
@@ -39,7 +41,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from wheelchair_gym.envs.config import make_config
 from wheelchair_gym.io import write_json_atomic
 from wheelchair_gym.training.callbacks import CheckpointCallback, EvalCallback
-from wheelchair_gym.training.checkpoints import latest_checkpoint, save_agent
+from wheelchair_gym.training.checkpoints import latest_checkpoint, load_checkpoint, save_agent
 from wheelchair_gym.training.config import ACTIVATIONS, TrainConfig, load_config
 from wheelchair_gym.training.init import zero_init_action
 from wheelchair_gym.training.vec_env import make_vec_env
@@ -64,6 +66,24 @@ class TrainResult:
     resumed_from: int | None
     wall_s: float
     history: list[dict[str, Any]]
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`train`; the message says where a rerun of it resumes."""
+
+    def __init__(self, step: int, resume: str) -> None:
+        super().__init__(f"training interrupted at step {step}; {resume}")
+
+
+def _resume_point(root: Path) -> str:
+    """Where a rerun resumes from the checkpoints on disk under ``root``."""
+    try:
+        found = latest_checkpoint(root)
+    except ValueError as exc:
+        return f"a rerun will refuse: {exc}"
+    if found is None:
+        return "before the first checkpoint: a rerun starts from step 0"
+    return f"a rerun resumes from the checkpoint at step {found[1]['num_timesteps']}"
 
 
 def _policy_kwargs(cfg: TrainConfig) -> dict:
@@ -96,6 +116,31 @@ def _run_record(cfg: TrainConfig, seed: int) -> dict[str, Any]:
     return {"config": cfg.to_dict(), "seed": seed}
 
 
+def _read_json(path: Path, what: str, fix: str) -> Any:
+    """The JSON in ``path``; a ValueError naming it, as ``what``, and ``fix`` if unreadable."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(
+            f"{path}: unreadable {what} ({type(exc).__name__}: {exc}); {fix}"
+        ) from None
+
+
+def _read_run_record(path: Path) -> dict[str, Any]:
+    """``run.json``: an object with the ``config`` mapping and the ``seed`` of the folder's run."""
+    fix = (
+        f"it tells which run {path.parent} holds: restore it, delete it if that folder holds a "
+        "run of this config and seed, or give a new --out"
+    )
+    old = _read_json(path, "run record", fix)
+    if not isinstance(old, dict) or not isinstance(old.get("config"), dict) or "seed" not in old:
+        raise ValueError(
+            f"{path}: not a run record (a JSON object with 'config' and 'seed' expected, got "
+            f"{json.dumps(old)[:80]}); {fix}"
+        )
+    return old
+
+
 def _check_out_dir(out: Path, record: dict[str, Any]) -> None:
     """Refuse ``out`` when it holds a run of another config or seed; another
     ``total_timesteps`` is the same run, trained further (``seeds`` only names the default
@@ -103,8 +148,8 @@ def _check_out_dir(out: Path, record: dict[str, Any]) -> None:
     path = out / "run.json"
     if not path.exists():
         return
-    old = json.loads(path.read_text())
-    old_cfg, new_cfg = old.get("config", {}), record["config"]
+    old = _read_run_record(path)
+    old_cfg, new_cfg = old["config"], record["config"]
     differ = [
         k
         for k in dict.fromkeys([*new_cfg, *old_cfg])
@@ -131,21 +176,34 @@ def whole_rollouts(model, total: int) -> int:
     return -(-total // chunk) * chunk
 
 
+def _check_no_agent(out: Path) -> None:
+    """Refuse to train ``out`` from step 0 when it holds a final agent, which that would
+    overwrite."""
+    agent = out / "agent.zip"
+    if agent.exists():
+        raise ValueError(
+            f"{agent} exists but {out / 'checkpoints'} holds no checkpoint to resume from: "
+            "training from step 0 would overwrite that agent; give a new --out, or move "
+            "agent.zip, agent.json and agent_vecnormalize.pkl away to train afresh"
+        )
+
+
 def make_model(cfg: TrainConfig, seed: int, out: Path):
     """``(normalizer, model, state)``: the VecNormalize-wrapped training env and a model loaded
     from the last checkpoint under ``out`` (``state`` its ``state.json``), or a new model
     (``state`` None) with ``zero_init_action`` applied if the config asks."""
+    found = latest_checkpoint(out / "checkpoints")
+    if found is None:
+        _check_no_agent(out)
     venv = make_vec_env(cfg.env_id, cfg.n_envs, cfg.env_kwargs, seed)
     algo = getattr(sb3, cfg.algorithm)
-    found = latest_checkpoint(out / "checkpoints")
     if found is not None:
         folder, state = found
-        normalizer = VecNormalize.load(str(folder / "vecnormalize.pkl"), venv)
-        normalizer.training = True
-        model = algo.load(folder / "model.zip", env=normalizer, device="cpu")
-        model._last_obs = None  # the env is new: make learn() reset it
-        if isinstance(model, OffPolicyAlgorithm):
-            model.load_replay_buffer(folder / "replay_buffer.pkl")
+        try:
+            normalizer, model = load_checkpoint(folder, venv, algo)
+        except BaseException:
+            venv.close()
+            raise
         return normalizer, model, state
     normalizer = VecNormalize(venv, **cfg.normalize)
     model = algo(
@@ -161,6 +219,25 @@ def make_model(cfg: TrainConfig, seed: int, out: Path):
     if cfg.zero_init_action:
         zero_init_action(model)
     return normalizer, model, None
+
+
+def _earlier_history(path: Path, resumed_from: int) -> list[dict[str, Any]]:
+    """The evaluations in ``eval_history.json`` up to the checkpoint at ``resumed_from``."""
+    fix = (
+        f"delete it to resume without the evaluations before step {resumed_from} (the "
+        "tensorboard log keeps them)"
+    )
+    if not path.exists():
+        return []
+    history = _read_json(path, "evaluation history", fix)
+    if not isinstance(history, list) or not all(
+        isinstance(h, dict) and isinstance(h.get("num_timesteps"), int) for h in history
+    ):
+        raise ValueError(
+            f"{path}: not an evaluation history (a JSON list of objects with num_timesteps "
+            f"expected); {fix}"
+        )
+    return [h for h in history if h["num_timesteps"] <= resumed_from]
 
 
 def train(
@@ -189,6 +266,9 @@ def train(
     torch.set_num_threads(1)
     torch.manual_seed(seed)
     normalizer, model, state = make_model(cfg, seed, out)
+    resumed_from = model.num_timesteps if state else None
+    history_path = out / "eval_history.json"
+    earlier = _earlier_history(history_path, resumed_from) if state else []
     write_json_atomic(out / "run.json", record)
     metadata = agent_metadata(cfg, seed)
     eval_env = gym.make(cfg.env_id, **cfg.eval_env_kwargs)
@@ -200,15 +280,9 @@ def train(
         out / "best",
         metadata,
         best=state["best"] if state else None,
+        last_step=state["last_eval"] if state else None,
     )
-    resumed_from = model.num_timesteps if state else None
     remaining = whole_rollouts(model, cfg.total_timesteps) - model.num_timesteps
-    history_path = out / "eval_history.json"
-    earlier = []
-    if state and history_path.exists():
-        earlier = [
-            h for h in json.loads(history_path.read_text()) if h["num_timesteps"] <= resumed_from
-        ]
     checkpoint = CheckpointCallback(
         out / "checkpoints", normalizer, cfg.checkpoint_freq, evaluation, history_path, earlier
     )
@@ -224,6 +298,8 @@ def train(
         agent = save_agent(
             model, normalizer, out / "agent", {**metadata, "num_timesteps": model.num_timesteps}
         )
+    except KeyboardInterrupt:
+        raise Interrupted(model.num_timesteps, _resume_point(out / "checkpoints")) from None
     finally:
         write_json_atomic(history_path, earlier + evaluation.history)
         eval_env.close()

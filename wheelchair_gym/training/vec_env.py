@@ -74,6 +74,23 @@ class TrackingSB3VecEnv(VecEnv):
     def close(self) -> None:
         self.vec.close()
 
+    def state(self) -> dict[str, Any]:
+        """What the robots are doing mid-episode, picklable: the batched env (plant, controllers,
+        stages, RNG), the episodes' returns and lengths so far and the seeds of the next reset."""
+        return {
+            "vec": self.vec,
+            "returns": self._returns.copy(),
+            "lengths": self._lengths.copy(),
+            "seeds": list(self._seeds),
+        }
+
+    def restore(self, state: dict[str, Any]) -> None:
+        """Continue from a :meth:`state` of an env of the same config (the built one is closed)."""
+        self.vec.close()
+        self.vec = state["vec"]
+        self._returns, self._lengths = state["returns"], state["lengths"]
+        self._seeds = list(state["seeds"])
+
     def get_attr(self, attr_name: str, indices=None) -> list[Any]:
         return [getattr(self.vec, attr_name)] * len(self._indices(indices))
 
