@@ -36,6 +36,9 @@ from rich.table import Table
 from wheelchair_gym import __version__
 from wheelchair_gym.io import write_json_atomic
 
+MAX_SWEEP_SEEDS = 1000
+"""The most seeds ``sweep --seeds A-B`` takes (each is a training run per config)."""
+
 
 def _alpha_arg(text: str) -> float | tuple[int, int]:
     """``3/5`` -> (3, 5) (checked for odd integers by the design rule), ``0.6`` -> 0.6."""
@@ -52,7 +55,25 @@ def _alpha_arg(text: str) -> float | tuple[int, int]:
 
 
 def _list_arg(text: str) -> tuple[str, ...]:
-    return tuple(part.strip() for part in text.split(",") if part.strip())
+    """``a, b`` -> ("a", "b"); an argparse error for a list without names (``,``)."""
+    parts = tuple(part.strip() for part in text.split(",") if part.strip())
+    if not parts:
+        raise argparse.ArgumentTypeError(
+            f"expected a comma-separated list of one or more names (e.g. a,b), got {text!r}"
+        )
+    return parts
+
+
+def _seeds_arg(text: str) -> str:
+    """``sweep --seeds`` as given (the sweep parses it), once a range ``A-B`` is known to hold
+    at most :data:`MAX_SWEEP_SEEDS` seeds."""
+    low, sep, high = (part.strip() for part in text.partition("-"))
+    if sep and low.isdigit() and high.isdigit() and int(high) - int(low) >= MAX_SWEEP_SEEDS:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} is {int(high) - int(low) + 1} seeds, a training run each per config; a "
+            f"sweep takes at most {MAX_SWEEP_SEEDS}: give a smaller range, such as 0-4"
+        )
+    return text
 
 
 def _fmt(x: float) -> str:
@@ -332,19 +353,32 @@ def cmd_compare(args: argparse.Namespace, console: Console) -> int:
     from wheelchair_gym.control.factory import CONTROLLER_NAMES
     from wheelchair_gym.evaluation.policies import resolve_policies
 
-    policies = list(CONTROLLER_NAMES)
+    policies = [*CONTROLLER_NAMES, *_agent_files(args, console)]
+    return _run_evaluation(args, console, resolve_policies(policies))
+
+
+def _agent_files(args: argparse.Namespace, console: Console) -> list[str]:
+    """The model .zip files of ``--agents`` (default: the shipped agents, which are left out
+    with a warning where the rl extra is not installed)."""
+    from wheelchair_gym.evaluation.policies import import_sb3
+
     agents = Path(args.agents) if args.agents else _agents_dir()
     if not agents.is_dir():
         raise ValueError(f"--agents {agents} is not a folder of model .zip files")
-    zips = sorted(agents.glob("*.zip"))
+    zips = [str(z) for z in sorted(agents.glob("*.zip"))]
     if not zips:
-        console.print(
-            f"[yellow]warning:[/yellow] no agents (*.zip) in {escape(str(agents))}; scoring the "
-            "built-in controllers only",
-            soft_wrap=True,
-        )
-    policies += [str(z) for z in zips]
-    return _run_evaluation(args, console, resolve_policies(policies))
+        _warn(console, f"no agents (*.zip) in {agents}; scoring the built-in controllers only")
+    elif args.agents is None:
+        try:
+            import_sb3(f"scoring the shipped agents in {agents}")
+        except ValueError as exc:
+            _warn(console, f"{exc}; scoring the built-in controllers only")
+            return []
+    return zips
+
+
+def _warn(console: Console, text: str) -> None:
+    console.print("[yellow]warning:[/yellow] " + escape(text), soft_wrap=True)
 
 
 def cmd_gate(args: argparse.Namespace, console: Console) -> int:
@@ -521,7 +555,7 @@ def cmd_suite_check(args: argparse.Namespace, console: Console) -> int:
 def cmd_sweep(args: argparse.Namespace, console: Console) -> int:
     """Train a config over seeds x a grid, or an Optuna search, and summarise the runs
     (docs/scaling.md §5)."""
-    from wheelchair_gym.evaluation.executors import import_ray
+    from wheelchair_gym.evaluation.executors import check_reachable, import_ray
 
     if args.search is not None and args.grid:
         raise ValueError(
@@ -532,6 +566,7 @@ def cmd_sweep(args: argparse.Namespace, console: Console) -> int:
         raise ValueError("--search N and --space FILE go together: give both or neither")
     if args.executor == "ray":
         import_ray("sweep --executor ray")
+        check_reachable(args.ray_address)
     elif args.ray_address is not None:
         raise ValueError("--ray-address needs --executor ray")
     if args.search is not None:
@@ -617,6 +652,14 @@ def _add_executor_args(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_train(sub: argparse._SubParsersAction) -> None:
+    """The ``train`` command of :mod:`wheelchair_gym.training.cli` (it imports stable-baselines3
+    only when it runs)."""
+    from wheelchair_gym.training.cli import register_cli
+
+    register_cli(sub)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="wheelchair-gym", description="wheelchair_gym: trajectory-tracking benchmark"
@@ -660,7 +703,7 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument("--backend", default="pybullet", choices=["pybullet", "analytic"])
     ren.add_argument("--seconds", type=float, default=10.0, help="simulated seconds")
     ren.add_argument("--fps", type=float, default=10.0, help="frames per simulated second")
-    ren.add_argument("--seed", type=int, default=0)
+    ren.add_argument("--seed", type=int, default=0, help="the episode's seed (default 0)")
     ren.add_argument(
         "--out", default="reports/render.gif", help=".gif, or .mp4 (needs the video extra)"
     )
@@ -744,15 +787,18 @@ def build_parser() -> argparse.ArgumentParser:
     chk.add_argument("--metrics", type=_list_arg, help="metrics to check, comma-separated")
     chk.set_defaults(func=cmd_suite_check)
 
-    from wheelchair_gym.training.cli import register_cli
-
-    register_cli(sub)
+    _add_train(sub)
 
     swp = sub.add_parser(
         "sweep", help="train a config over seeds x a grid, or an Optuna search (resumable)"
     )
     swp.add_argument("--config", required=True, help="a shipped config name or a YAML file")
-    swp.add_argument("--seeds", help="a range 0-4 or a list 0,2,5 (default: the config's seeds)")
+    swp.add_argument(
+        "--seeds",
+        type=_seeds_arg,
+        help=f"a range 0-4 or a list 0,2,5, at most {MAX_SWEEP_SEEDS} seeds (default: the "
+        "config's seeds)",
+    )
     swp.add_argument(
         "--grid",
         nargs="+",
@@ -814,8 +860,19 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args, console)
     except ValueError as exc:
-        console.print(f"[red]error:[/red] {escape(str(exc))}")
-        return 2
+        return _error(console, exc)
+    except ModuleNotFoundError as exc:
+        from wheelchair_gym.evaluation.policies import is_rl_missing, needs_rl
+
+        if not is_rl_missing(exc):
+            raise
+        return _error(console, needs_rl(f"wheelchair-gym {args.command}", exc))
+
+
+def _error(console: Console, exc: Exception) -> int:
+    """Print ``exc`` as the command's error; exit status 2."""
+    console.print(f"[red]error:[/red] {escape(str(exc))}")
+    return 2
 
 
 if __name__ == "__main__":

@@ -64,6 +64,8 @@ def record_video(
         raise ValueError(f"seconds must be > 0, got {seconds}")
     if not (np.isfinite(fps) and 0 < fps <= 50):
         raise ValueError(f"fps must be in (0, 50], got {fps}")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0 (the episode's random seed), got {seed!r}")
     out = Path(out)
     _check_writer(out)
     spec = resolve_policy(policy)

@@ -8,8 +8,9 @@ the resume logic is the same for every executor. An interrupt, or an exception i
 ``finished``, stops the remaining work at once and propagates.
 
 Ray is optional (the ``ray`` extra): it is imported only when a :class:`RayExecutor` is made,
-and its absence is a ValueError naming the extra. Each item is one Ray task of one CPU, with
-the BLAS/OpenMP thread pools of its worker limited to one thread (docs/scaling.md §4).
+and its absence is a ValueError naming the extra, as is a cluster address where nothing
+answers. Each item is one Ray task of one CPU, with the BLAS/OpenMP thread pools of its worker
+limited to one thread (docs/scaling.md §4).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import functools
 import multiprocessing
 import os
 import signal
+import socket
 import threading
 import time
 from abc import ABC, abstractmethod
@@ -40,6 +42,10 @@ THREAD_LIMITS = {
     )
 }
 """Set in every Ray worker before it starts (its job's ``runtime_env``): one thread per task."""
+
+RAY_CONNECT_TIMEOUT_S = 10.0
+"""How long a cluster's address may take to answer before the run is refused (``ray.init``
+itself retries for many minutes without a word)."""
 
 Finished = Callable[[Any, Any], None]
 
@@ -126,6 +132,8 @@ def connect_ray(address: str | None = None, num_cpus: int | None = None) -> bool
     if ray.is_initialized():
         return False
     joining = _joins_cluster(address, num_cpus)
+    if joining:
+        check_reachable(address)
     kwargs = {} if joining else {"num_cpus": num_cpus, "include_dashboard": False}
     ray.init(address=address, runtime_env={"env_vars": THREAD_LIMITS}, **kwargs)
     return True
@@ -141,6 +149,33 @@ def _joins_cluster(address: str | None, num_cpus: int | None) -> bool:
             "or --ray-address (and RAY_ADDRESS)"
         )
     return joining
+
+
+def _host_port(address: str) -> tuple[str, int] | None:
+    """``(host, port)`` of a cluster address (``HOST:PORT``, ``ray://HOST:PORT``, ``[IPv6]:PORT``);
+    None for ``auto``, ``local`` and addresses without a port (Ray resolves those itself)."""
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        return None
+    return host.strip("[]"), int(port)
+
+
+def check_reachable(address: str | None) -> None:
+    """A ValueError naming the cluster address (``address``, else ``RAY_ADDRESS``) when nothing
+    accepts a connection there within :data:`RAY_CONNECT_TIMEOUT_S`."""
+    given = "--ray-address" if address is not None else "RAY_ADDRESS"
+    address = address if address is not None else os.environ.get("RAY_ADDRESS", "")
+    target = _host_port(address)
+    if target is None:
+        return
+    try:
+        socket.create_connection(target, timeout=RAY_CONNECT_TIMEOUT_S).close()
+    except OSError as exc:
+        raise ValueError(
+            f"{given} {address}: no Ray cluster answers at {target[0]} port {target[1]} "
+            f"({exc.strerror or exc}, waited up to {RAY_CONNECT_TIMEOUT_S:.0f} s); start the "
+            "cluster there (ray start --head on that machine) or fix the address"
+        ) from None
 
 
 def _in_worker(fn: Callable[[Any], Any], item: Any) -> tuple[str, Any]:
@@ -164,7 +199,8 @@ class RayExecutor(Executor):
         import_ray()  # fail before any work when the extra is missing
         if num_cpus is not None and (not isinstance(num_cpus, int) or num_cpus < 1):
             raise ValueError(f"num_cpus must be an integer >= 1, got {num_cpus!r}")
-        _joins_cluster(address, num_cpus)
+        if _joins_cluster(address, num_cpus):
+            check_reachable(address)  # fail before any work, not at the first episode
         self.address, self.num_cpus = address, num_cpus
 
     def run(self, fn, items, finished) -> None:

@@ -94,6 +94,15 @@ def aggregate_html(report: dict, table_metrics: Sequence[str] = DEFAULT_TABLE_ME
     return "<h2>Aggregate</h2>" + "".join(parts)
 
 
+def provenance(report: dict) -> str:
+    """What code made ``report``: its git revision, or its package version where it was not run
+    from a git checkout (an installed wheel)."""
+    revision = report.get("git_revision")
+    if revision:
+        return f"git revision {revision}"
+    return f"package version {report['version']} (not run from a git checkout, so no revision)"
+
+
 def write_html(
     report: dict,
     figures: Mapping[str, Sequence[Path]],
@@ -109,7 +118,7 @@ def write_html(
     page = (
         f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
         f"<style>{STYLE}</style></head><body><h1>{html.escape(title)}</h1>"
-        f"<p>git revision {html.escape(str(report.get('git_revision')))}, created "
+        f"<p>{html.escape(provenance(report))}, created "
         f"{html.escape(str(report.get('created')))}, {len(report['results'])} episodes.</p>"
         f"{aggregate_html(report, table_metrics)}"
         f"<h2>Results</h2>{results_html(report, table_metrics)}{sections}"

@@ -24,6 +24,33 @@ from wheelchair_gym.evaluation.rollout import zero_action
 from wheelchair_gym.io import check_name
 
 SB3_ALGORITHMS = ("PPO", "SAC", "TD3", "A2C", "DDPG")
+RL_EXTRA = 'pip install "wheelchair-gym[rl]"'
+RL_MODULES = ("stable_baselines3", "sb3_contrib", "torch")
+"""The top-level modules of the ``rl`` extra."""
+
+
+def needs_rl(what: str, exc: ImportError) -> ValueError:
+    """The error for ``what``, which needs the ``rl`` extra that failed to import (``exc``)."""
+    return ValueError(
+        f"{what} needs stable-baselines3 and torch, the rl extra, which is not installed "
+        f"({exc}): {RL_EXTRA}"
+    )
+
+
+def is_rl_missing(exc: ImportError) -> bool:
+    """Whether ``exc`` is the failed import of a module of the ``rl`` extra."""
+    return isinstance(exc, ModuleNotFoundError) and (exc.name or "").split(".")[0] in RL_MODULES
+
+
+def import_sb3(what: str):
+    """The ``stable_baselines3`` module, or a ValueError naming the extra that installs it."""
+    try:
+        import stable_baselines3
+    except ImportError as exc:
+        if not is_rl_missing(exc):
+            raise
+        raise needs_rl(what, exc) from None
+    return stable_baselines3
 
 
 @dataclass(frozen=True)
@@ -91,9 +118,15 @@ def resolve_policy(text: str) -> PolicySpec:
     if ":" in text:
         module, _, name = text.partition(":")
         try:
-            getattr(importlib.import_module(module), name)
-        except (ImportError, AttributeError) as exc:
+            found = getattr(importlib.import_module(module), name)
+        except (ImportError, AttributeError, ValueError) as exc:
             raise ValueError(f"cannot import policy callable {text!r}: {exc}") from None
+        if not callable(found):
+            raise ValueError(
+                f"policy {text!r} is a {type(found).__name__}, not callable: give "
+                "package.module:function, a function (or a class whose instances are) mapping an "
+                "observation to an action"
+            )
         return PolicySpec(text, "callable", text, {})
     raise ValueError(
         f"unknown policy {text!r}: give a controller name {list(CONTROLLER_NAMES)}, the path of "
@@ -180,9 +213,8 @@ def _load_normalizer(path: Path, env):
 
 
 def _load_sb3(spec: PolicySpec, env) -> Callable[[np.ndarray], np.ndarray]:
-    import stable_baselines3 as sb3
-
     path = Path(spec.target)
+    sb3 = import_sb3(f"policy {path}")
     algo = _sb3_metadata(path).get("algorithm", "PPO")
     if algo not in SB3_ALGORITHMS:
         raise ValueError(f"{path}: unknown algorithm {algo!r}; expected one of {SB3_ALGORITHMS}")
@@ -220,7 +252,13 @@ def make_actor(spec: PolicySpec, env) -> Callable[[np.ndarray], np.ndarray]:
     fn = getattr(importlib.import_module(module), name)
     if isinstance(fn, type):
         fn = fn()
-    probe = np.asarray(fn(env.observation_space.sample()))
+    try:
+        probe = np.asarray(fn(env.observation_space.sample()))
+    except TypeError as exc:
+        raise ValueError(
+            f"policy {spec.label!r} cannot be called with an observation ({exc}): give a "
+            "function of one argument, the observation, that returns an action"
+        ) from None
     if not isinstance(env.action_space, spaces.Box) or probe.shape != env.action_space.shape:
         raise ValueError(
             f"policy {spec.label!r} returned an action of shape {probe.shape}; the env's action "

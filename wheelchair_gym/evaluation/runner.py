@@ -20,12 +20,15 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-from collections.abc import Callable, Sequence
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
+from rich.console import Console
 from rich.progress import Progress
 
 from wheelchair_gym import __version__  # (the import registers the env ids in workers)
@@ -40,6 +43,8 @@ from wheelchair_gym.io import check_name, check_writable, write_json_atomic
 
 INFO_KEYS = {"margin": "stability_margin"}
 """Record signal -> env ``info`` key, where the names differ."""
+LINE_EVERY_S = 30.0
+"""Without a terminal, a progress line at least this often (while episodes finish)."""
 
 log = logging.getLogger(__name__)
 
@@ -232,6 +237,64 @@ def tasks_for(suite: Suite, policies: Sequence[PolicySpec]) -> list[Task]:
     ]
 
 
+def _check_tasks(tasks: Sequence[Task], suite: Suite, policies: Sequence[PolicySpec]) -> None:
+    """A ValueError unless there is at least one episode to run."""
+    if not policies:
+        raise ValueError(f"no policies to evaluate on suite {suite.name!r}: give at least one")
+    if not tasks:
+        robots = sorted({sc.config.robot for sc in suite.scenarios})
+        raise ValueError(
+            f"none of the policies {[p.label for p in policies]} runs on suite {suite.name!r}: "
+            f"learned policies run only on scenarios of the robot they were trained for, and its "
+            f"scenarios are for {robots}; give a suite of their robot, or a built-in controller"
+        )
+
+
+def terminal_output() -> bool:
+    """Whether standard output is a terminal (else it is a log: plain progress lines)."""
+    return Console().is_terminal
+
+
+class ProgressLines:
+    """Progress as plain lines for output that is not a terminal (CI logs, pipes): one at the
+    start, one whenever another tenth of the episodes has finished or :data:`LINE_EVERY_S`
+    have passed since the last line."""
+
+    def __init__(self, label: str, total: int, done: int) -> None:
+        self.label, self.total, self.done = label, total, done
+        self.start = self.last = time.monotonic()
+        self.tenth = self._tenth()
+        print(f"{label}: {total - done} of {total} episodes to run", flush=True)
+
+    def _tenth(self) -> int:
+        return 10 * self.done // self.total
+
+    def advance(self) -> None:
+        """One more episode finished."""
+        self.done += 1
+        now = time.monotonic()
+        if self._tenth() > self.tenth or now - self.last >= LINE_EVERY_S:
+            self.tenth, self.last = self._tenth(), now
+            print(
+                f"{self.label}: {self.done}/{self.total} episodes "
+                f"({100 * self.done / self.total:.0f} %), {now - self.start:.0f} s",
+                flush=True,
+            )
+
+
+@contextmanager
+def _progress(label: str, total: int, done: int, enabled: bool) -> Iterator[Callable[[], None]]:
+    """``advance()``, to call per finished episode: a bar on a terminal, :class:`ProgressLines`
+    elsewhere, nothing unless ``enabled``."""
+    if enabled and not terminal_output():
+        yield ProgressLines(label, total, done).advance
+        return
+    with Progress(disable=not enabled, transient=True) as bar:
+        job = bar.add_task(f"{label}: {done} done before", total=total)
+        bar.advance(job, done)
+        yield lambda: bar.advance(job)
+
+
 def run_suite(
     suite: Suite,
     policies: Sequence[PolicySpec],
@@ -242,14 +305,16 @@ def run_suite(
     progress: bool = True,
 ) -> list[EpisodeResult]:
     """Run every policy on every scenario and seed; resume what ``out_dir`` already holds.
-    ``executor`` runs the episodes (default: a local pool of ``workers`` processes)."""
+    ``executor`` runs the episodes (default: a local pool of ``workers`` processes). With
+    ``progress``, a bar on a terminal, plain lines otherwise (:class:`ProgressLines`)."""
     if executor is None:
         executor = LocalPool(workers)
     elif workers != 1:
         raise ValueError("give workers or an executor, not both (the executor has its own size)")
     check_policies(policies)
-    check_writable(out_dir)
     tasks = tasks_for(suite, policies)
+    _check_tasks(tasks, suite, policies)
+    check_writable(out_dir)
     checked = set()
     for task in tasks:
         if (task.policy.label, task.scenario.name) not in checked:
@@ -262,14 +327,12 @@ def run_suite(
     todo = [t for t in tasks if t.key not in done]
     results = dict(done)
     revision = git_revision()
-    with Progress(disable=not progress, transient=True) as bar:
-        job = bar.add_task(f"{suite.name}: {len(done)} done before", total=len(tasks))
-        bar.advance(job, len(done))
+    with _progress(suite.name, len(tasks), len(done), progress) as advance:
 
         def finished(task: Task, played: tuple[EpisodeResult, EpisodeRecord]) -> None:
             _save(task, out_dir, prints[task.key], revision, *played)
             results[task.key] = played[0]
-            bar.advance(job)
+            advance()
 
         try:
             executor.run(play, todo, finished)
