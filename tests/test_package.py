@@ -59,6 +59,11 @@ def test_wheel_ships_configs_and_agents(unpacked_wheel):
             assert (pkg / "agents" / f"{name}{suffix}").is_file()
 
 
+def test_wheel_carries_the_license_it_declares(unpacked_wheel):
+    (licence,) = unpacked_wheel.glob("*.dist-info/licenses/LICENSE")
+    assert licence.read_text().startswith("MIT License")
+
+
 def test_installed_package_finds_configs_and_agents_outside_the_checkout(unpacked_wheel, tmp_path):
     probe = (
         "import json, wheelchair_gym, wheelchair_gym.cli as cli\n"
