@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 CONTROLLERS := pid,lsm,lsm-bl,ntsm,ntsm-bl,2tsm,2tsm-thesis
 CI_EVAL := $(BIN)/wheelchair-gym evaluate --controller $(CONTROLLERS) --suite ci --workers 2
 
-.PHONY: demo test gate baselines bench lint clean clean-cache
+.PHONY: demo test gate baselines bench lint readme readme-check clean clean-cache
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -49,6 +49,12 @@ bench: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check wheelchair_gym tests benchmarks tools
 	$(BIN)/ruff format --check wheelchair_gym tests benchmarks tools
+
+readme: $(STAMP)
+	$(BIN)/python tools/readme_tables.py --write
+
+readme-check: $(STAMP)
+	$(BIN)/python tools/readme_tables.py --check
 
 clean: clean-cache
 	rm -rf $(VENV) reports .pytest_cache
