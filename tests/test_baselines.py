@@ -115,6 +115,30 @@ def test_pid_conditional_integration_limits_overshoot_after_saturation():
     assert np.all(np.abs(ctrl.ki * ctrl.integral) <= 2 * lim)
 
 
+@pytest.mark.parametrize("controller", ["pid", "lsm-bl", "2tsm"])
+def test_caster_friction_feedforward_adds_the_moment_in_the_commanded_turns_direction(controller):
+    qd, qdd_ref = np.array([[0.8, 0.0]]), np.zeros((1, 2))
+    qd_ref = np.array([[0.8, 0.01], [0.8, -0.2]])  # inside the band, then beyond it
+    torques = {}
+    for moment in (0.0, 20.0):
+        ctrl = make_controller(
+            controller, POWER_WHEELCHAIR, DT, yaw_friction=moment, friction_band=0.02
+        )
+        ctrl.reset(2)
+        torques[moment] = ctrl(np.repeat(qd, 2, axis=0), qd_ref, qdd_ref)
+    expected = ctrl.model.wheel_torque(np.array([[0.0, 20.0 * 0.5], [0.0, -20.0]]))
+    np.testing.assert_allclose(torques[20.0] - torques[0.0], expected, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [({"yaw_friction": -1.0}, "yaw_friction"), ({"friction_band": 0.0}, "friction_band")],
+)
+def test_caster_friction_feedforward_rejects_bad_parameters(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        make_controller("pid", POWER_WHEELCHAIR, DT, **kwargs)
+
+
 def test_tuning_rerun_from_its_seed_gives_the_same_best_trial(tmp_path):
     from wheelchair_gym.evaluation.tuning import tune
 
@@ -161,3 +185,27 @@ def test_switching_scale_margin_stops_at_the_envelope_the_tuning_saw():
     np.testing.assert_allclose(gains.scaled(True, scale, cap=cap), model + (scale - 1) * cap)
     with pytest.raises(ValueError, match="switching_cap"):
         make_controller("2tsm", POWER_WHEELCHAIR, DT, switching_cap=(-1.0, 1.0))
+
+
+def test_tuned_defaults_written_by_two_studies_keep_each_others_gains(tmp_path, monkeypatch):
+    """Two `tune` processes, each with its own controllers, write into one file: the second
+    keeps what the first stored after the second had read the file."""
+    import yaml
+
+    from wheelchair_gym.control import tuned
+    from wheelchair_gym.evaluation import tuning
+
+    path = tmp_path / "power_wheelchair-real.yaml"
+    monkeypatch.setattr(tuned, "tuned_file", lambda robot, plant: path)
+    monkeypatch.setattr(tuning, "tuned_file", lambda robot, plant: path)
+    tuned.load_tuned.cache_clear()
+    assert tuned.load_tuned("power_wheelchair", "real")["controllers"] == {}  # read, cached
+    first = {"study": {"controllers": {"pid": {}}}, "controllers": {"pid": {"kp": 20.0}}}
+    path.write_text(yaml.safe_dump(first))  # the other process stores its study meanwhile
+    result = tuning.TuneResult(
+        "lsm", 0, 1.0, {"gamma": 4.0}, {"gamma": 4.0}, 1, 0, "tune", "power_wheelchair", "real"
+    )
+    tuning.write_defaults([result], "wheelchair-gym tune --controller lsm")
+    stored = tuned.load_tuned("power_wheelchair", "real")["controllers"]
+    tuned.load_tuned.cache_clear()
+    assert stored == {"pid": {"kp": 20.0}, "lsm": {"gamma": 4.0}}

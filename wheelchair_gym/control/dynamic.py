@@ -10,7 +10,9 @@ With ``e' = q' - q'_r`` (velocity error), ``e = integral of e'`` and the nominal
 its ``psi`` and how ``u_n`` follows ``-C^-1 M K phi(s)``: statically (LSM, NTSM), or as the
 integral of it (2TSM: ``du_n/dt = -C^-1 M K sign(s)``; the thesis prints ``+``, its Lyapunov
 proof 4.10 needs ``-``). ``phi`` is ``sign`` or, with a boundary layer of width ``Phi``,
-``sat(s / Phi)``. ``K = k + eta`` per channel [v, w].
+``sat(s / Phi)``. ``K = k + eta`` per channel [v, w]. Any controller may add the casters'
+friction feedforward ``C^-1 [0, M_c sat(w_r / w_b)]`` (docs/baselines.md §3); the sliding-mode
+laws put it into ``u_eq``.
 """
 
 from __future__ import annotations
@@ -81,21 +83,49 @@ class DynamicController(abc.ABC):
     :param nominal: the nominal rigid body (no payload) the controller believes in.
     :param torque_limit: N m per wheel; outputs are clipped to +-limit.
     :param dt: control period, s.
+    :param yaw_friction: N m, the Coulomb yaw moment of the casters' swivel friction that
+        :meth:`friction_feedforward` compensates (0: none; docs/baselines.md §3).
+    :param friction_band: rad/s, the commanded yaw rate over which that feedforward ramps from
+        zero to its full moment.
     """
 
     name: str = ""
     memory: tuple[str, ...] = ()
     """Names of the (n, 2) arrays the controller carries from one call to the next."""
 
-    def __init__(self, nominal: RigidBody, torque_limit: float, dt: float) -> None:
+    def __init__(
+        self,
+        nominal: RigidBody,
+        torque_limit: float,
+        dt: float,
+        yaw_friction: float = 0.0,
+        friction_band: float = 0.05,
+    ) -> None:
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a finite control period > 0 s, got {dt}")
         if not (np.isfinite(torque_limit) and torque_limit > 0):
             raise ValueError(f"torque_limit must be finite and > 0 N m, got {torque_limit}")
+        if not (np.isfinite(yaw_friction) and yaw_friction >= 0):
+            raise ValueError(
+                f"yaw_friction must be a finite moment >= 0 N m (0: no feedforward), got "
+                f"{yaw_friction!r}"
+            )
+        if not (np.isfinite(friction_band) and friction_band > 0):
+            raise ValueError(f"friction_band must be finite and > 0 rad/s, got {friction_band!r}")
         self.model = DDMRModel.from_bodies(nominal)
         self.torque_limit = float(torque_limit)
         self.dt = float(dt)
+        self.yaw_friction, self.friction_band = float(yaw_friction), float(friction_band)
         self.reset(1)
+
+    def friction_force(self, qd_ref: np.ndarray) -> np.ndarray:
+        """The generalised force ``[0, M_c sat(w_r / w_b)]`` (n, 2) that meets the casters'
+        Coulomb yaw moment ``M_c`` (``yaw_friction``) in the direction of the commanded yaw rate
+        ``w_r``, ramped over ``w_b`` (``friction_band``) so that it never chatters
+        (docs/baselines.md §3)."""
+        w_ref = np.asarray(qd_ref, dtype=float)[:, 1]
+        moment = self.yaw_friction * np.clip(w_ref / self.friction_band, -1.0, 1.0)
+        return np.stack([np.zeros_like(moment), moment], -1)
 
     def reset(self, n: int = 1) -> None:
         """Clear the controller's memory for ``n`` robots."""
@@ -145,6 +175,8 @@ class SlidingModeController(DynamicController):
         anti_windup: bool = True,
         lipschitz: float | tuple[float, float] | None = None,
         feedforward: float | None = None,
+        yaw_friction: float = 0.0,
+        friction_band: float = 0.05,
     ) -> None:
         self.switching_gain = _as_gain(switching_gain, "switching_gain")
         if boundary_layer is not None and not (np.isfinite(boundary_layer) and boundary_layer > 0):
@@ -162,7 +194,7 @@ class SlidingModeController(DynamicController):
         self.anti_windup = anti_windup
         self.feedforward = feedforward
         self.differentiator = None if lipschitz is None else LevantDifferentiator(dt, lipschitz)
-        super().__init__(nominal, torque_limit, dt)
+        super().__init__(nominal, torque_limit, dt, yaw_friction, friction_band)
 
     def reset(self, n: int = 1) -> None:
         super().reset(n)
@@ -205,6 +237,8 @@ class SlidingModeController(DynamicController):
         derror = qd - qd_ref
         psi, s = self.law(self.error_integral, derror, qd, qdd_ref)
         self.surface = s
+        if self.yaw_friction > 0:  # u_eq meets the casters' moment: M^-1 of it joins q''_r
+            qdd_ref = qdd_ref + self.model.solve(self.friction_force(qd_ref))
         torque, u_n, integral = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
         mdl = self.model
         _sliding_mode_torque(
@@ -391,6 +425,8 @@ class PIDController(DynamicController):
     ``Kp = 2 J bw``, ``Ki = J bw^2``, ``Kd = 0``. Anti-windup by conditional integration
     (docs/baselines.md §3): the integral stands still while the output is saturated and the
     error would drive it deeper, and it is clamped so that the output stays within the limit.
+    The casters' friction feedforward (:meth:`DynamicController.friction_force`) joins the
+    proportional part.
     """
 
     name = "pid"
@@ -406,6 +442,8 @@ class PIDController(DynamicController):
         ki: float | None = None,
         kd: float = 0.0,
         derivative_tau: float = 0.02,
+        yaw_friction: float = 0.0,
+        friction_band: float = 0.05,
     ) -> None:
         if not (np.isfinite(bandwidth) and bandwidth > 0):
             raise ValueError(f"bandwidth must be finite and > 0 rad/s, got {bandwidth}")
@@ -423,7 +461,7 @@ class PIDController(DynamicController):
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")
         self.derivative_tau = derivative_tau
         self._blend = 1.0 - np.exp(-dt / derivative_tau)
-        super().__init__(nominal, torque_limit, dt)
+        super().__init__(nominal, torque_limit, dt, yaw_friction, friction_band)
 
     def reset(self, n: int = 1) -> None:
         super().reset(n)
@@ -441,6 +479,8 @@ class PIDController(DynamicController):
         self._fresh[:] = False
         self.filtered_error = filtered
         pd = self.kp * error + self.kd * derivative
+        if self.yaw_friction > 0:
+            pd = pd + self.model.wheel_torque(self.friction_force(qd_ref))
         lim = self.torque_limit
         output = pd + self.ki * self.integral
         winding = (np.abs(output) >= lim) & (np.sign(error) == np.sign(output))

@@ -279,6 +279,7 @@ def write_defaults(results: list[TuneResult], command: str) -> Path:
     if not results or len({(r.robot, r.plant) for r in results}) != 1:
         raise ValueError("write_defaults needs the results of one robot on one plant")
     robot, plant = results[0].robot, results[0].plant
+    load_tuned.cache_clear()  # what another study's process stored since this one started
     stored = load_tuned(robot, plant)
     controllers = {k: dict(v) for k, v in stored["controllers"].items()}
     studies = dict(stored["study"].get("controllers", {}))

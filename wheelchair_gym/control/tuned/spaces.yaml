@@ -2,11 +2,15 @@
 # {low, high[, log]}. `outer.*` are the Kanayama outer loop's gains, searched with every
 # controller; `switching_scale_v`/`_w` multiply the switching gain computed from the uncertainty
 # bound; 2TSM's `t_conv` (s) and `alpha` give gamma1 and gamma2 by the design rule (thesis 3.17);
-# `lipschitz_scale` times the robot's design jerk bounds the differentiator's input.
+# `lipschitz_scale` times the robot's design jerk bounds the differentiator's input;
+# `yaw_friction` (N m) and `friction_band` (rad/s) the casters' friction feedforward, searched
+# with every controller.
 pid:
   outer.kx: {low: 0.5, high: 6.0, log: true}
   outer.ky: {low: 2.0, high: 40.0, log: true}
   outer.kth: {low: 1.0, high: 12.0, log: true}
+  yaw_friction: {low: 0.0, high: 30.0}
+  friction_band: {low: 0.005, high: 0.1, log: true}
   kp: {low: 10.0, high: 200.0, log: true}
   ki: {low: 1.0, high: 2000.0, log: true}
   kd: {low: 0.01, high: 10.0, log: true}
@@ -15,6 +19,8 @@ lsm:
   outer.kx: {low: 0.5, high: 6.0, log: true}
   outer.ky: {low: 2.0, high: 40.0, log: true}
   outer.kth: {low: 1.0, high: 12.0, log: true}
+  yaw_friction: {low: 0.0, high: 30.0}
+  friction_band: {low: 0.005, high: 0.1, log: true}
   gamma: {low: 1.0, high: 30.0, log: true}
   switching_scale_v: {low: 0.5, high: 30.0, log: true}
   switching_scale_w: {low: 0.5, high: 30.0, log: true}
@@ -22,6 +28,8 @@ lsm-bl:
   outer.kx: {low: 0.5, high: 6.0, log: true}
   outer.ky: {low: 2.0, high: 40.0, log: true}
   outer.kth: {low: 1.0, high: 12.0, log: true}
+  yaw_friction: {low: 0.0, high: 30.0}
+  friction_band: {low: 0.005, high: 0.1, log: true}
   gamma: {low: 1.0, high: 30.0, log: true}
   switching_scale_v: {low: 0.5, high: 30.0, log: true}
   switching_scale_w: {low: 0.5, high: 30.0, log: true}
@@ -30,6 +38,8 @@ ntsm:
   outer.kx: {low: 0.5, high: 6.0, log: true}
   outer.ky: {low: 2.0, high: 40.0, log: true}
   outer.kth: {low: 1.0, high: 12.0, log: true}
+  yaw_friction: {low: 0.0, high: 30.0}
+  friction_band: {low: 0.005, high: 0.1, log: true}
   gamma: {low: 1.0, high: 30.0, log: true}
   ratio: {low: 1.1, high: 1.9}
   switching_scale_v: {low: 0.5, high: 30.0, log: true}
@@ -38,6 +48,8 @@ ntsm-bl:
   outer.kx: {low: 0.5, high: 6.0, log: true}
   outer.ky: {low: 2.0, high: 40.0, log: true}
   outer.kth: {low: 1.0, high: 12.0, log: true}
+  yaw_friction: {low: 0.0, high: 30.0}
+  friction_band: {low: 0.005, high: 0.1, log: true}
   gamma: {low: 1.0, high: 30.0, log: true}
   ratio: {low: 1.1, high: 1.9}
   switching_scale_v: {low: 0.5, high: 30.0, log: true}
@@ -47,6 +59,8 @@ ntsm-bl:
   outer.kx: {low: 0.5, high: 6.0, log: true}
   outer.ky: {low: 2.0, high: 40.0, log: true}
   outer.kth: {low: 1.0, high: 12.0, log: true}
+  yaw_friction: {low: 0.0, high: 30.0}
+  friction_band: {low: 0.005, high: 0.1, log: true}
   alpha: {low: 0.5, high: 0.9}
   t_conv: {low: 0.3, high: 3.0, log: true}
   switching_scale_v: {low: 0.5, high: 50.0, log: true}
