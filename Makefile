@@ -50,11 +50,14 @@ lint: $(STAMP)
 	$(BIN)/ruff check wheelchair_gym tests benchmarks tools
 	$(BIN)/ruff format --check wheelchair_gym tests benchmarks tools
 
+# The result tables of README.md and docs/ marked with the command that printed them.
+DOC_TABLES := README.md docs/pybullet.md
+
 readme: $(STAMP)
-	$(BIN)/python tools/readme_tables.py --write
+	for f in $(DOC_TABLES); do $(BIN)/python tools/readme_tables.py --write --readme $$f || exit 1; done
 
 readme-check: $(STAMP)
-	$(BIN)/python tools/readme_tables.py --check
+	for f in $(DOC_TABLES); do $(BIN)/python tools/readme_tables.py --check --readme $$f || exit 1; done
 
 clean: clean-cache
 	rm -rf $(VENV) reports .pytest_cache

@@ -433,3 +433,10 @@ def test_the_cli_parser_imports_neither_torch_nor_sb3():
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert run.stdout.strip() == "[]"
+
+
+def test_tune_refuses_a_negative_seed(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["tune", "--controller", "pid", "--seed", "-1"])
+    assert stop.value.code == 2
+    assert "--seed must be an integer >= 0" in capsys.readouterr().err

@@ -64,6 +64,17 @@ def _list_arg(text: str) -> tuple[str, ...]:
     return parts
 
 
+def _seed_arg(text: str) -> int:
+    """A random seed: an integer >= 0."""
+    try:
+        seed = int(text)
+    except ValueError:
+        seed = -1
+    if seed < 0:
+        raise argparse.ArgumentTypeError(f"--seed must be an integer >= 0, got {text!r}")
+    return seed
+
+
 def _seeds_arg(text: str) -> str:
     """``sweep --seeds`` as given (the sweep parses it), once a range ``A-B`` is known to hold
     at most :data:`MAX_SWEEP_SEEDS` seeds."""
@@ -829,7 +840,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     tun.add_argument("--controller", type=_list_arg, required=True, help="e.g. pid,2tsm")
     tun.add_argument("--trials", type=int, default=30, help="finished trials per controller")
-    tun.add_argument("--seed", type=int, default=0, help="the TPE sampler's seed (default 0)")
+    tun.add_argument("--seed", type=_seed_arg, default=0, help="the TPE sampler's seed (default 0)")
     tun.add_argument("--suite", default="tune", help="the tuning suite (default: tune)")
     tun.add_argument("--out", default="reports/tune", help="study folder (run again to resume)")
     tun.add_argument("--workers", type=_workers_arg, help="episode processes (default 1)")
