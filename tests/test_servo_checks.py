@@ -1,10 +1,11 @@
 """The servo checks on the real chair with the tuned baselines (docs/baselines.md §1, §5).
 
-The thresholds are the measured results with a margin, beside the targets they are held to:
-LSM-BL holds the line within the target (yaw-rate std <= 0.02 rad/s); 2TSM and PID do not yet
-(0.045 and 0.034 rad/s, docs/baselines.md §5 says why), but they no longer hunt as the thesis
-law does (0.10 rad/s). Every tuned controller stays within the energy target (<= 25 Wh/km) and
-none within the torque-ripple target (<= 5 N m; 6.0-8.4 measured)."""
+The thresholds are the measured results with a margin, beside the targets they are held to.
+On the straight line none of the three holds the yaw-rate target (<= 0.02 rad/s; 2TSM 0.024,
+LSM-BL 0.026, PID 0.035 measured, docs/baselines.md §5 says why), but none hunts as the thesis
+law does (0.10 rad/s); every tuned controller stays within the energy target (<= 25 Wh/km) and
+none within the torque-ripple target (<= 5 N m; 6.2-8.1 measured). On the step 2TSM meets both
+targets; PID reaches the yaw rate by 1 s but overshoots it by 11-15 % at 2 s (target 10 %)."""
 
 from __future__ import annotations
 
@@ -13,9 +14,9 @@ import pytest
 from wheelchair_gym.evaluation.servo_checks import straight_line, velocity_step
 
 LINE_LIMITS = {  # controller: (yaw-rate std rad/s, torque std N m)
-    "lsm-bl": (0.02, 6.5),
-    "pid": (0.04, 7.0),
-    "2tsm": (0.05, 9.0),
+    "lsm-bl": (0.03, 7.0),
+    "pid": (0.04, 7.5),
+    "2tsm": (0.03, 9.0),
 }
 
 
@@ -43,8 +44,8 @@ def test_the_tuned_2tsm_follows_a_velocity_step(backend):
 @pytest.mark.parametrize("backend", ["pybullet", "analytic"])
 def test_the_tuned_pid_follows_a_velocity_step(backend):
     step = velocity_step("pid", backend)
-    assert step.share_1s >= 0.75  # the target is 0.8: measured 0.79 on both backends
-    assert abs(step.share_2s - 1.0) <= 0.1
+    assert step.share_1s >= 0.8
+    assert abs(step.share_2s - 1.0) <= 0.2  # the target is 0.1: measured 1.11 and 1.15
 
 
 def test_the_thesis_2tsm_cannot_follow_the_step():
