@@ -219,5 +219,5 @@ def test_real_plant_brakes_is_a_bool_and_false_removes_them():
     cfg = make_config(robot="power_wheelchair", plant="real", real_plant=NO_BRAKES)
     assert cfg.real_plant_resolved.drive.brake is None
     assert make_config(robot="power_wheelchair", plant="real").real_plant_resolved.drive.brake
-    with pytest.raises(ValueError, match=r"real_plant.brakes must be True .* or False"):
+    with pytest.raises(ValueError, match=r"real_plant.brakes \(True: .*\) must be True or False"):
         make_config(robot="power_wheelchair", plant="real", real_plant={"brakes": "off"})

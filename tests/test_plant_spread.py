@@ -73,7 +73,7 @@ def test_a_given_value_fixes_a_parameter_and_a_spread_widens_or_drops_one():
         ({"spread": ["caster_friction"]}, "spread"),
         ({"anti_tip": {"distance": -0.3}}, "anti_tip.distance"),
         ({"anti_tip": {"height": 0.3}}, "anti_tip"),
-        ({"gyro": "yes"}, "gyro must be true or false"),
+        ({"gyro": "yes"}, "gyro must be True or False"),
         ({"gyro_bias": 2.0}, "gyro_bias"),
     ],
 )
