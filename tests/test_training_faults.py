@@ -190,6 +190,17 @@ def test_an_agent_without_checkpoints_is_not_overwritten(ppo, tmp_path):
     assert (run / "agent.zip").read_bytes() == agent
 
 
+def test_a_second_run_into_a_folder_in_use_is_refused(ppo, killed):
+    from wheelchair_gym.io import folder_lock
+
+    config, _, _ = ppo
+    before = sorted(p.name for p in (killed / "checkpoints").iterdir())
+    with folder_lock(killed):  # another train holds the folder
+        with pytest.raises(ValueError, match=r"\.lock.*another --out"):
+            train(config, killed, timesteps=PPO_STEPS, progress=False)
+    assert sorted(p.name for p in (killed / "checkpoints").iterdir()) == before
+
+
 # ------------------------------------------------------------------------------ damaged files
 
 

@@ -39,7 +39,7 @@ from stable_baselines3.common.type_aliases import TrainFrequencyUnit
 from stable_baselines3.common.vec_env import VecNormalize
 
 from wheelchair_gym.envs.config import make_config
-from wheelchair_gym.io import write_json_atomic
+from wheelchair_gym.io import folder_lock, write_json_atomic
 from wheelchair_gym.training.callbacks import CheckpointCallback, EvalCallback
 from wheelchair_gym.training.checkpoints import latest_checkpoint, load_checkpoint, save_agent
 from wheelchair_gym.training.config import ACTIVATIONS, TrainConfig, load_config
@@ -257,10 +257,24 @@ def train(
     """
     start = time.perf_counter()
     cfg = load_config(config_path).with_overrides(timesteps, seed)
-    seed = cfg.seed
     out = Path(out_dir)
-    record = _run_record(cfg, seed)
+    record = _run_record(cfg, cfg.seed)
     _check_out_dir(out, record)
+    out.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out):  # a second run into the same folder is refused, naming this one
+        return _train_in(cfg, out, record, progress, extra_callbacks, start)
+
+
+def _train_in(
+    cfg: TrainConfig,
+    out: Path,
+    record: dict[str, Any],
+    progress: bool,
+    extra_callbacks: list[BaseCallback] | None,
+    start: float,
+) -> TrainResult:
+    """:func:`train`'s run, with ``out`` checked and locked."""
+    seed = cfg.seed
     # One intra-op thread: the MLPs are small, and two threads on a busy 2-core machine made
     # SAC ten times slower (OpenMP workers waiting for a core), see training/NOTES.md.
     torch.set_num_threads(1)
