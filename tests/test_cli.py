@@ -201,15 +201,21 @@ def test_gate_on_a_report_of_another_suite_says_suite_mismatch(tmp_path, capsys)
     assert "suite mismatch" in out and "'quick'" in out and "regressed" not in out
 
 
+SEEDS = 24
+"""Episodes of the interrupted evaluation: many more than the two in flight when the signal lands,
+so a run that drained its queue before exiting is told from one that stopped at once by the
+episodes recorded, whatever the machine's load."""
+
+
 @pytest.fixture
 def evaluation(tmp_path):
     """Start ``evaluate --workers 2`` in a process of its own and return it once its first
     episode is recorded; the process is killed at teardown if it still runs."""
     suite = tmp_path / "s.yaml"
     suite.write_text(
-        "name: s\nseeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]\nscenarios:\n  - name: lab\n"
+        f"name: s\nseeds: {list(range(SEEDS))}\nscenarios:\n  - name: lab\n"
         "    env_id: wheelchair_gym/DDMRTrack-v0\n"
-        "    env: {backend: analytic, episode_length: 4.0}\n"
+        "    env: {backend: analytic, episode_length: 10.0}\n"
     )
     root = Path(__file__).resolve().parents[1]
     argv = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--workers", "2"]
@@ -222,7 +228,7 @@ def evaluation(tmp_path):
         text=True,
     )
     try:
-        deadline = time.monotonic() + 120
+        deadline = time.monotonic() + 300  # the workers compile their kernels first
         while not list(tmp_path.glob("out/episodes/2tsm/lab/seed*.json")):
             assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
             time.sleep(0.05)
@@ -259,13 +265,12 @@ def test_ctrl_c_stops_the_pool_at_once_keeps_what_finished_and_says_how_to_resum
 ):
     workers = _workers_of(evaluation.pid)
     evaluation.send_signal(signal.SIGINT)
-    start = time.monotonic()
-    output = evaluation.communicate(timeout=30)[0]
-    assert time.monotonic() - start < 5  # before: every queued episode ran first
+    output = evaluation.communicate(timeout=120)[0]  # a hang fails here
     assert evaluation.returncode == 130, output
     assert "interrupted after" in output and "run the same command again to resume" in output
     recorded = sorted(tmp_path.glob("out/episodes/2tsm/lab/seed*.json"))
-    assert 1 <= len(recorded) < 12 and not (tmp_path / "out/report.json").exists()
+    # before: every queued episode ran first
+    assert 1 <= len(recorded) < SEEDS // 2 and not (tmp_path / "out/report.json").exists()
     assert len(workers) == 2 and not any(_running(w) for w in workers)
     suite = load_suite(tmp_path / "s.yaml")
     for path in recorded:
@@ -277,9 +282,7 @@ def test_a_second_ctrl_c_does_not_hang(evaluation):
     evaluation.send_signal(signal.SIGINT)
     time.sleep(0.05)
     evaluation.send_signal(signal.SIGINT)
-    start = time.monotonic()
-    output = evaluation.communicate(timeout=30)[0]
-    assert time.monotonic() - start < 5
+    output = evaluation.communicate(timeout=120)[0]  # a hang fails here
     assert evaluation.returncode in (130, -signal.SIGINT), output  # 130 or dead by SIGINT
 
 
