@@ -1,15 +1,13 @@
 """The wheelchair-gym command: design and reproduce thesis."""
 
 import json
-import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from support import start_cli, wait_for
 
 from wheelchair_gym.cli import main
 from wheelchair_gym.evaluation import runner
@@ -217,21 +215,10 @@ def evaluation(tmp_path):
         "    env_id: wheelchair_gym/DDMRTrack-v0\n"
         "    env: {backend: analytic, episode_length: 10.0}\n"
     )
-    root = Path(__file__).resolve().parents[1]
     argv = ["evaluate", "--controller", "2tsm", "--suite", str(suite), "--workers", "2"]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "wheelchair_gym.cli", *argv, "--out", str(tmp_path / "out")],
-        cwd=root,
-        env={**os.environ, "PYTHONPATH": str(root)},
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
-    try:
-        deadline = time.monotonic() + 300  # the workers compile their kernels first
-        while not list(tmp_path.glob("out/episodes/2tsm/lab/seed*.json")):
-            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
-            time.sleep(0.05)
+    proc = start_cli([*argv, "--out", str(tmp_path / "out")])
+    try:  # the workers compile their kernels before the first episode
+        wait_for(proc, lambda: bool(list(tmp_path.glob("out/episodes/2tsm/lab/seed*.json"))), 300)
         yield proc
     finally:
         proc.kill()

@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import pytest
+from support import start_cli, wait_for
 
 from wheelchair_gym import __version__
 from wheelchair_gym.cli import main
@@ -68,19 +69,10 @@ def test_a_second_evaluate_into_a_busy_out_is_refused_and_a_killed_runs_lock_is_
 ):
     suite = _suite(tmp_path, seeds=40, seconds=4.0)  # busy for longer than the test needs
     out = tmp_path / "out"
-    first = subprocess.Popen(
-        [sys.executable, "-m", "wheelchair_gym.cli", *_evaluate(suite, out)],
-        cwd=ROOT,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
+    first = start_cli(_evaluate(suite, out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     second = resolve_policies(["pid"])
     try:
-        deadline = time.monotonic() + 60
-        while not list(out.glob("episodes/2tsm/lab/seed*.json")):
-            assert first.poll() is None and time.monotonic() < deadline
-            time.sleep(0.05)
+        wait_for(first, lambda: bool(list(out.glob("episodes/2tsm/lab/seed*.json"))), 60)
         recorded = {p: p.read_bytes() for p in out.glob("episodes/**/*.*")}
         with pytest.raises(ValueError) as refused:
             pipeline.evaluate(load_suite(suite), second, out, progress=False)

@@ -6,13 +6,14 @@ YAML (duplicate keys, names that differ in case, alias bombs)."""
 from __future__ import annotations
 
 import math
-import time
+import tracemalloc
 import warnings
 
 import gymnasium as gym
 import numpy as np
 import optuna
 import pytest
+from support import TINY_PPO
 
 import wheelchair_gym  # noqa: F401  (registers the ids)
 from wheelchair_gym.dynamics.params import AntiTip
@@ -49,23 +50,10 @@ def test_rough_patches_beyond_the_total_budget_are_refused_naming_it():
 
 # ------------------------------------------------------------------- sweep search spaces
 
-TINY = """
-algorithm: PPO
-env_id: wheelchair_gym/DDMRTrack-v0
-env_kwargs: {backend: analytic, episode_length: 2.0}
-n_envs: 4
-seeds: [0]
-total_timesteps: 256
-policy_kwargs: {net_arch: [16, 16]}
-hyperparameters: {n_steps: 64, batch_size: 64, n_epochs: 1}
-eval: {freq: 128, seeds: [100], env_kwargs: {episode_length: 1.0}}
-checkpoint_freq: 256
-"""
-
 
 @pytest.fixture
 def sweep(tmp_path) -> Sweep:
-    (tmp_path / "tiny.yaml").write_text(TINY)
+    (tmp_path / "tiny.yaml").write_text(TINY_PPO)
     return make_sweep(str(tmp_path / "tiny.yaml"), "0", "rmse_pos", tmp_path / "out")
 
 
@@ -330,10 +318,14 @@ def test_a_small_file_of_nested_aliases_is_refused_before_it_expands(tmp_path):
     assert len(text) < 1500
     path = tmp_path / "bomb.yaml"
     path.write_text(text)
-    start = time.perf_counter()
-    with pytest.raises(ValueError) as info:
-        load_suite(path)
-    assert time.perf_counter() - start < 5.0
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError) as info:
+            load_suite(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 50e6  # bytes: refused before it expands (1.25 GB expanded)
     message = str(info.value)
     assert message.startswith(f"{path}: its aliases (*name) expand it to ")
     assert f"more than the {MAX_YAML_NODES:,} allowed" in message

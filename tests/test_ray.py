@@ -3,14 +3,13 @@
 import json
 import os
 import signal
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 import ray
+from support import TINY_PPO, start_cli, wait_for
 
 from wheelchair_gym.cli import main
 from wheelchair_gym.evaluation import runner
@@ -116,19 +115,9 @@ def test_a_killed_drivers_rerun_keeps_its_finished_episodes(cluster, tmp_path):
     out = tmp_path / "out"
     argv = ["evaluate", "--controller", "2tsm", "--suite", str(tmp_path / "long.yaml")]
     argv += ["--out", str(out), "--executor", "ray", "--ray-address", cluster]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "wheelchair_gym.cli", *argv],
-        cwd=ROOT,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    proc = start_cli(argv)
     try:
-        deadline = time.monotonic() + 120
-        while len(list(out.glob("episodes/2tsm/lab/seed*.json"))) < 2:
-            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
-            time.sleep(0.05)
+        wait_for(proc, lambda: len(list(out.glob("episodes/2tsm/lab/seed*.json"))) >= 2, 120)
     finally:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
@@ -167,9 +156,7 @@ def test_the_local_pool_refuses_a_bad_size():
 
 
 def test_a_grid_sweep_on_ray_tune_trains_what_the_local_sweep_trains(cluster, tmp_path):
-    from tests.test_sweep import TINY
-
-    (tmp_path / "tiny.yaml").write_text(TINY)
+    (tmp_path / "tiny.yaml").write_text(TINY_PPO)
     base = ["sweep", "--config", str(tmp_path / "tiny.yaml"), "--grid", "n_envs=2"]
     assert main([*base, "--seeds", "0-1", "--out", str(tmp_path / "ray"), "--executor", "ray"]) == 0
     assert main([*base, "--seeds", "1", "--out", str(tmp_path / "local")]) == 0

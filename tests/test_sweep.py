@@ -9,22 +9,11 @@ from pathlib import Path
 
 import optuna
 import pytest
+from support import TINY_PPO
 
 from wheelchair_gym.cli import main
 from wheelchair_gym.training.sweep import config_id, grid_points, parse_grid, parse_seeds
 
-TINY = """
-algorithm: PPO
-env_id: wheelchair_gym/DDMRTrack-v0
-env_kwargs: {backend: analytic, episode_length: 2.0}
-n_envs: 4
-seeds: [0]
-total_timesteps: 256
-policy_kwargs: {net_arch: [16, 16]}
-hyperparameters: {n_steps: 64, batch_size: 64, n_epochs: 1}
-eval: {freq: 128, seeds: [100], env_kwargs: {episode_length: 1.0}}
-checkpoint_freq: 256
-"""
 SPACE = """
 hyperparameters.learning_rate: {low: 1.0e-5, high: 1.0e-3, log: true}
 hyperparameters.n_epochs: {low: 1, high: 2}
@@ -34,7 +23,7 @@ hyperparameters.n_epochs: {low: 1, high: 2}
 @pytest.fixture
 def tiny(tmp_path) -> Path:
     path = tmp_path / "tiny.yaml"
-    path.write_text(TINY)
+    path.write_text(TINY_PPO)
     return path
 
 

@@ -17,6 +17,7 @@ from gymnasium.vector import AutoresetMode
 from rich.console import Console
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
+from support import Interrupt
 
 import wheelchair_gym  # noqa: F401  (registers the ids)
 from wheelchair_gym.envs.tracking_env import TrackingVectorEnv
@@ -61,19 +62,6 @@ class Capture(BaseCallback):
 
     def _on_training_end(self) -> None:
         self.final = self.model
-
-
-class Interrupt(BaseCallback):
-    """Raises once ``after`` env steps have passed (a kill mid-run)."""
-
-    def __init__(self, after: int) -> None:
-        super().__init__()
-        self.after = after
-
-    def _on_step(self) -> bool:
-        if self.num_timesteps > self.after:
-            raise KeyboardInterrupt("simulated kill")
-        return True
 
 
 @pytest.fixture(scope="module")

@@ -5,14 +5,10 @@ learning-curve and publishing commands explain a folder they cannot use."""
 from __future__ import annotations
 
 import json
-import os
 import pickle
 import re
 import shutil
 import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -20,11 +16,10 @@ import pytest
 import torch
 import yaml
 from stable_baselines3 import PPO, SAC
-from stable_baselines3.common.callbacks import BaseCallback
+from support import ROOT, Interrupt, start_cli, wait_for
 
 from wheelchair_gym.training import agents, curves, train
 
-ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "wheelchair_gym" / "configs"
 QUICK_EVAL = {"seeds": [7], "env_kwargs": {"episode_length": 1.0}}
 PPO_RUN = {
@@ -52,19 +47,6 @@ def write_config(folder: Path, name: str, changes: dict) -> Path:
     path = folder / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return path
-
-
-class Interrupt(BaseCallback):
-    """Raises KeyboardInterrupt once more than ``after`` env steps have passed (Ctrl-C)."""
-
-    def __init__(self, after: int) -> None:
-        super().__init__()
-        self.after = after
-
-    def _on_step(self) -> bool:
-        if self.num_timesteps > self.after:
-            raise KeyboardInterrupt
-        return True
 
 
 def killed_run(config: Path, out: Path, steps: int, kill: int) -> Path:
@@ -303,19 +285,9 @@ def test_ctrl_c_exits_130_and_says_where_a_rerun_resumes(ppo, tmp_path):
     config, _, _ = ppo
     out = tmp_path / "out"
     argv = ["train", "--config", str(config), "--out", str(out), "--timesteps", "10000000"]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "wheelchair_gym.cli", *argv, "--quiet"],
-        cwd=ROOT,
-        env={**os.environ, "PYTHONPATH": str(ROOT)},
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    proc = start_cli([*argv, "--quiet"])
     try:
-        deadline = time.monotonic() + 120
-        while not (out / "checkpoints/latest.json").exists():
-            assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()[0]
-            time.sleep(0.05)
+        wait_for(proc, (out / "checkpoints/latest.json").exists, timeout=120)
         proc.send_signal(signal.SIGINT)
         output = proc.communicate(timeout=60)[0]
     finally:
