@@ -15,6 +15,7 @@ from wheelchair_gym.evaluation.metrics import torque_total_variation
 from wheelchair_gym.evaluation.rollout import rollout, zero_action
 from wheelchair_gym.robots import LAB_DDMR, POWER_WHEELCHAIR
 from wheelchair_gym.studies.reproduce import ThesisRun, ThesisScenario
+from wheelchair_gym.trajectories import ReferenceSample
 
 
 def closed_loop(controller, payload, duration, swap=None) -> ThesisRun:
@@ -124,6 +125,26 @@ def test_command_rate_matches_finite_difference(law):
     np.testing.assert_allclose(qdd[100:-100], fd[100:-100], atol=2e-2 * scale.max())
 
 
+def test_kanayama_dead_band_leaves_gentle_corrections_alone():
+    zero = np.zeros(1)
+    ref = ReferenceSample(x=zero, y=zero, theta=zero, v=np.ones(1), w=zero, dv=zero, dw=zero)
+    qd = np.array([[1.0, 0.02]])
+
+    def steering(law, lateral):  # the commanded yaw rate and its rate, robot `lateral` m off
+        cmd = law(np.array([[0.0, -lateral, 0.0]]), qd, ref)
+        return cmd.qd[0, 1], cmd.qdd[0, 1]
+
+    plain, banded = KanayamaLaw(ky=10.0), KanayamaLaw(ky=10.0, dead_band=0.1)
+    assert steering(plain, 0.0)[1] != 0.0  # on the path but turning off it: a correction rate
+    assert steering(banded, 0.0) == (0.0, 0.0)  # ... that the band holds at zero
+    assert steering(banded, 0.009) == (0.0, 0.0)  # 0.09 1/m of correction: inside the band
+    w_plain, dw_plain = steering(plain, 0.03)
+    w_band, dw_band = steering(banded, 0.03)
+    assert w_band == pytest.approx(w_plain - 0.1)  # shifted by the band, continuous at its edge
+    assert dw_band == pytest.approx(dw_plain)
+    assert KanayamaLaw(dead_band=0.0).dead_band == 0.0
+
+
 @pytest.mark.parametrize(
     ("call", "match"),
     [
@@ -134,6 +155,7 @@ def test_command_rate_matches_finite_difference(law):
         (lambda: make_controller("lsm", LAB_DDMR, 0.0), "dt"),
         (lambda: make_controller("2tsm", LAB_DDMR, 1e-3, switching_gain=-1.0), "switching_gain"),
         (lambda: KanayamaLaw(kx=-1), "kx"),
+        (lambda: KanayamaLaw(dead_band=-0.1), "dead_band"),
     ],
 )
 def test_bad_arguments_are_named(call, match):

@@ -90,19 +90,30 @@ class KanayamaLaw(KinematicController):
 
     ``e_x = cos th (x_r - x) + sin th (y_r - y)``, ``e_y = -sin th (x_r - x) + cos th (y_r - y)``,
     ``e_th = wrap(th_r - th)``;
-    ``v = v_r cos e_th + kx e_x``, ``w = w_r + v_r (ky e_y + kth sin e_th)``.
+    ``v = v_r cos e_th + kx e_x``, ``w = w_r + v_r dz(ky e_y + kth sin e_th)``.
     Derivatives from ``e_x' = w e_y - v + v_r cos e_th``, ``e_y' = -w e_x + v_r sin e_th``,
-    ``e_th' = w_r - w``.
+    ``e_th' = w_r - w``. ``dz`` is the dead band on the steering correction (a curvature,
+    1/m; docs/equations.md §7): ``dz(k) = sign(k) max(|k| - dead_band, 0)``, so that errors
+    that would steer the robot on a gentler curve than ``1 / dead_band`` are left alone instead
+    of hunting across the casters' break-away (docs/baselines.md §3); 0 (the default) is the
+    plain law.
 
-    :param kx: 1/s.  :param ky: 1/m^2.  :param kth: 1/m.
+    :param kx: 1/s.  :param ky: 1/m^2.  :param kth: 1/m.  :param dead_band: 1/m.
     """
 
     name = "kanayama"
 
-    def __init__(self, kx: float = 3.0, ky: float = 25.0, kth: float = 8.0) -> None:
+    def __init__(
+        self, kx: float = 3.0, ky: float = 25.0, kth: float = 8.0, dead_band: float = 0.0
+    ) -> None:
         self.kx = positive("kx", kx)
         self.ky = positive("ky", ky)
         self.kth = positive("kth", kth)
+        if not (np.isfinite(dead_band) and dead_band >= 0):
+            raise ValueError(
+                f"dead_band must be a finite curvature >= 0 1/m (0: none), got {dead_band!r}"
+            )
+        self.dead_band = float(dead_band)
 
     def __call__(self, pose, qd, ref):
         """The command of every robot, one compiled loop (:func:`_kanayama`)."""
@@ -116,7 +127,7 @@ class KanayamaLaw(KinematicController):
         if any(k not in (1, rows) for k in sizes):
             raise ValueError("pose, qd and the reference must have one row or the same rows")
         out = np.empty((2, rows, 2))
-        _kanayama(pose, qd, *fields, self.kx, self.ky, self.kth, out[0], out[1])
+        _kanayama(pose, qd, *fields, self.kx, self.ky, self.kth, self.dead_band, out[0], out[1])
         return VelocityCommand(qd=out[0], qdd=out[1])
 
 
@@ -124,7 +135,7 @@ _wrap = numba.njit(cache=True)(wrap_angle)
 
 
 @numba.njit(cache=True)
-def _kanayama(pose, qd, rx, ry, rth, rv, rw, rdv, rdw, kx, ky, kth, cmd, dcmd):
+def _kanayama(pose, qd, rx, ry, rth, rv, rw, rdv, rdw, kx, ky, kth, dead_band, cmd, dcmd):
     """:class:`KanayamaLaw` for every row (a one-row input broadcast over the others)."""
     for row in range(cmd.shape[0]):
         i, j = min(row, pose.shape[0] - 1), min(row, qd.shape[0] - 1)
@@ -143,7 +154,13 @@ def _kanayama(pose, qd, rx, ry, rth, rv, rw, rdv, rdw, kx, ky, kth, cmd, dcmd):
         dey = -w * ex + ref_v * sin_e
         deth = ref_w - w
         lateral = ky * ey + kth * sin_e
+        dlateral = ky * dey + kth * cos_e * deth
+        if dead_band > 0.0:
+            if abs(lateral) <= dead_band:
+                lateral, dlateral = 0.0, 0.0
+            else:
+                lateral -= math.copysign(dead_band, lateral)
         cmd[row, 0] = ref_v * cos_e + kx * ex
         cmd[row, 1] = ref_w + ref_v * lateral
         dcmd[row, 0] = ref_dv * cos_e - ref_v * sin_e * deth + kx * dex
-        dcmd[row, 1] = ref_dw + ref_dv * lateral + ref_v * (ky * dey + kth * cos_e * deth)
+        dcmd[row, 1] = ref_dw + ref_dv * lateral + ref_v * dlateral

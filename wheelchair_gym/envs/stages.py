@@ -69,7 +69,7 @@ class OuterLoop(Stage):
     at a control instant; ``command`` gives the command for the control period that follows:
     that kinematic command, or in ``velocity`` action mode the agent's command ``a [v_max,
     w_max]`` low-passed with time constant :data:`COMMAND_FILTER_TAU`. ``gains``: the law's
-    ``kx, ky, kth`` (its defaults where missing).
+    ``kx, ky, kth, dead_band`` (its defaults where missing).
     """
 
     def __init__(
