@@ -3,12 +3,12 @@ plant, and a caller's overrides (docs/baselines.md §4).
 
 A controller's gains are one dict (``controller_gains``): ``outer`` holds the Kanayama outer
 loop's ``kx, ky, kth, dead_band`` (docs/equations.md §7), every other key is a keyword argument
-of the inner-loop controller (``gamma1``, ``kp``, ``boundary_layer``, ...). The tuned gains of the real
-plant live in ``control/tuned/<robot>-<plant>.yaml``, one entry per controller beside the study
-that made them (written by ``wheelchair-gym tune --write-defaults``). The ideal plant has no
-such file: its controllers keep the class defaults, the gains the ideal-plant tables were made
-with. ``controller_gains="defaults"`` runs the class defaults on any plant (the untuned
-baselines).
+of the inner-loop controller (``gamma1``, ``kp``, ``boundary_layer``, ...). The tuned gains of
+the real plant live in ``control/tuned/<robot>-<plant>.yaml``, one entry per controller beside
+the study that made them (written by ``wheelchair-gym tune --write-defaults``). The ideal plant
+has no such file: its controllers keep the class defaults, the gains the ideal-plant tables
+were made with. ``controller_gains="defaults"`` runs the class defaults on any plant (the
+untuned baselines).
 """
 
 from __future__ import annotations

@@ -16,7 +16,10 @@ so that a controller is also tuned to follow a joystick, as a chair's servo must
 ``yaw_rate_std`` and ``torque_std`` are the cruise statistics of a straight line of its own
 (:data:`TUNE_LINE`: 90 kg sitting 5 cm forward, 12 m at 1.2 m/s; not the line the checks
 report), so that a controller is also tuned to hold a line without a limit cycle (0.01 rad/s
-of yaw-rate wobble weighs as 10 mm). The outer
+of yaw-rate wobble weighs as 10 mm). The line is driven at both ends and the middle of the
+casters' swivel-friction range (:func:`line_frictions`) and scored by its worst: gains tuned on
+one chair's casters alone hunted at 0.06-0.07 rad/s on casters at either end of the range,
+leaning on a friction the next chair may not have. The outer
 loop's gains are tuned with the inner loop's. 2TSM is searched within its design rule (thesis
 3.17): ``alpha`` and the convergence time ``t_conv`` from ``x0 = DESIGN_X0`` give ``gamma1``
 and ``gamma2``.
@@ -65,16 +68,21 @@ TORQUE_STD_WEIGHT = 2.0
 STUDY = "tune"
 
 
-def objective(metrics: list[dict[str, float]], step_error: float, line: StraightLine) -> float:
-    """``J`` of the module docstring over the episodes' metrics, the step's error and the line's
-    statistics."""
+def objective(
+    metrics: list[dict[str, float]], step_error: float, lines: list[StraightLine]
+) -> float:
+    """``J`` of the module docstring over the episodes' metrics, the step's error and the
+    worst of the lines' statistics."""
     if not metrics:
         raise ValueError("no episodes to score; the tuning suite is empty")
     rmse = iqm(np.array([m["rmse_pos"] for m in metrics]) * 1000.0)
     tv = iqm(np.array([m["tv_torque"] for m in metrics]))
     success = float(np.mean([m["success"] for m in metrics]))
     penalty = FAILURE_WEIGHT * (1.0 - success) + STEP_WEIGHT * step_error
-    penalty += YAW_WEIGHT * line.yaw_rate_std + TORQUE_STD_WEIGHT * line.torque_std
+    if not lines:
+        raise ValueError("no straight line to score")
+    penalty += YAW_WEIGHT * max(line.yaw_rate_std for line in lines)
+    penalty += TORQUE_STD_WEIGHT * max(line.torque_std for line in lines)
     return float(rmse + TV_WEIGHT * tv + penalty)
 
 
@@ -180,8 +188,21 @@ def score_trial(
     results = run_suite(suite, [policy], folder, workers=workers, progress=False)
     metrics = [r.metrics for r in results]
     step = velocity_step(controller, controller_gains=gains, **TUNE_STEP)
-    line = straight_line(controller, controller_gains=gains, **TUNE_LINE)
-    return objective(metrics, step.settled_error, line), metrics
+    lines = [
+        straight_line(
+            controller, controller_gains=gains, real_plant={"caster_friction": f}, **TUNE_LINE
+        )
+        for f in line_frictions()
+    ]
+    return objective(metrics, step.settled_error, lines), metrics
+
+
+def line_frictions() -> tuple[float, float, float]:
+    """N m: the power chair's casters' swivel friction at the low end, the nominal value and
+    the high end of its per-episode range (docs/robots.md §6), where the tuning line is run."""
+    real = get_robot("power_wheelchair").real
+    low, high = real.spread["caster_friction"]
+    return low, real.caster_friction, high
 
 
 def tune(
