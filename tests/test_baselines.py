@@ -225,3 +225,19 @@ def test_tuning_objective_scores_the_worst_of_its_straight_lines():
     assert low < nominal < high  # the casters' range and its nominal value
     with pytest.raises(ValueError, match="no straight line"):
         objective(metrics, 0.0, [])
+
+
+def test_gains_that_lose_the_tuning_line_score_worst_without_running_the_suite(monkeypatch):
+    from wheelchair_gym.evaluation import tuning
+    from wheelchair_gym.evaluation.servo_checks import LineLost
+
+    def lost(*args, **kwargs):
+        raise LineLost("the straight line ended at t = 2.00 s")
+
+    def never(*args, **kwargs):
+        raise AssertionError("the suite ran for gains that cannot hold the line")
+
+    monkeypatch.setattr(tuning, "straight_line", lost)
+    monkeypatch.setattr(tuning, "run_suite", never)
+    value, metrics = tuning.score_trial(None, "pid", {}, None, workers=1)
+    assert (value, metrics) == (tuning.LOST_LINE_SCORE, [])

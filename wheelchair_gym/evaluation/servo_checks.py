@@ -38,6 +38,11 @@ STEP_ACTION = (0.3, 0.5)
 WHEELCHAIR = "wheelchair_gym/WheelchairTrack-v0"
 
 
+class LineLost(ValueError):
+    """The straight line ended (path lost or tipped) before its cruise window: the gains
+    cannot hold the line."""
+
+
 @dataclass(frozen=True)
 class StraightLine:
     """The straight line's statistics (module docstring)."""
@@ -110,7 +115,7 @@ def straight_line(
     steps = episode.steps
     cruise = steps["t"] > CRUISE_FROM
     if not cruise.any():
-        raise ValueError(
+        raise LineLost(
             f"{controller}: the straight line ended at t = {steps['t'][-1]:.2f} s (the chair "
             f"lost the path or tipped), before its cruise window t > {CRUISE_FROM} s: these "
             "gains cannot hold the line"

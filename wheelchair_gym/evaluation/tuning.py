@@ -19,7 +19,8 @@ report), so that a controller is also tuned to hold a line without a limit cycle
 of yaw-rate wobble weighs as 10 mm). The line is driven at both ends and the middle of the
 casters' swivel-friction range (:func:`line_frictions`) and scored by its worst: gains tuned on
 one chair's casters alone hunted at 0.06-0.07 rad/s on casters at either end of the range,
-leaning on a friction the next chair may not have. The outer
+leaning on a friction the next chair may not have. Gains that lose a line score :data:`LOST_LINE_SCORE`
+without the suite being run. The outer
 loop's gains are tuned with the inner loop's. 2TSM is searched within its design rule (thesis
 3.17): ``alpha`` and the convergence time ``t_conv`` from ``x0 = DESIGN_X0`` give ``gamma1``
 and ``gamma2``.
@@ -43,7 +44,12 @@ from wheelchair_gym.control.design import design_2tsm
 from wheelchair_gym.control.tuned import TUNED_DIR, tuned_file
 from wheelchair_gym.evaluation.policies import PolicySpec
 from wheelchair_gym.evaluation.runner import run_suite
-from wheelchair_gym.evaluation.servo_checks import StraightLine, straight_line, velocity_step
+from wheelchair_gym.evaluation.servo_checks import (
+    LineLost,
+    StraightLine,
+    straight_line,
+    velocity_step,
+)
 from wheelchair_gym.evaluation.statistics import iqm
 from wheelchair_gym.evaluation.suites import Suite, load_suite
 from wheelchair_gym.io import write_json_atomic, write_text_atomic
@@ -65,6 +71,9 @@ TUNE_LINE = {
 """The tuning's straight line (apart from the one :mod:`servo_checks` reports)."""
 YAW_WEIGHT = 1000.0
 TORQUE_STD_WEIGHT = 2.0
+LOST_LINE_SCORE = 1000.0
+"""``J`` of gains that lose a tuning line (or tip on it): worse than any trial that holds the
+lines (the stored studies' best score 80-160), given without running the suite."""
 STUDY = "tune"
 
 
@@ -176,9 +185,20 @@ def _open_study(folder: Path, seed: int):
 def score_trial(
     suite: Suite, controller: str, gains: dict, folder: Path, workers: int
 ) -> tuple[float, list[dict]]:
-    """Run ``controller`` with ``gains`` on every scenario and seed of ``suite``, the tuning
-    step (:data:`TUNE_STEP`) and line (:data:`TUNE_LINE`); the objective and the episodes'
-    metrics."""
+    """Run ``controller`` with ``gains`` on the tuning lines (:data:`TUNE_LINE` at
+    :func:`line_frictions`), the tuning step (:data:`TUNE_STEP`) and every scenario and seed of
+    ``suite``; the objective and the episodes' metrics. Gains that lose a line score
+    :data:`LOST_LINE_SCORE` with no episodes, the suite not run (the lines are the cheap part)."""
+    try:
+        lines = [
+            straight_line(
+                controller, controller_gains=gains, real_plant={"caster_friction": f}, **TUNE_LINE
+            )
+            for f in line_frictions()
+        ]
+    except LineLost:
+        return LOST_LINE_SCORE, []
+    step = velocity_step(controller, controller_gains=gains, **TUNE_STEP)
     policy = PolicySpec(
         controller,
         "controller",
@@ -187,13 +207,6 @@ def score_trial(
     )
     results = run_suite(suite, [policy], folder, workers=workers, progress=False)
     metrics = [r.metrics for r in results]
-    step = velocity_step(controller, controller_gains=gains, **TUNE_STEP)
-    lines = [
-        straight_line(
-            controller, controller_gains=gains, real_plant={"caster_friction": f}, **TUNE_LINE
-        )
-        for f in line_frictions()
-    ]
     return objective(metrics, step.settled_error, lines), metrics
 
 
