@@ -19,9 +19,9 @@ report), so that a controller is also tuned to hold a line without a limit cycle
 of yaw-rate wobble weighs as 10 mm). The line is driven at both ends and the middle of the
 casters' swivel-friction range (:func:`line_frictions`) and scored by its worst: gains tuned on
 one chair's casters alone hunted at 0.06-0.07 rad/s on casters at either end of the range,
-leaning on a friction the next chair may not have. Gains that lose a line score :data:`LOST_LINE_SCORE`
-without the suite being run. The outer
-loop's gains are tuned with the inner loop's. 2TSM is searched within its design rule (thesis
+leaning on a friction the next chair may not have. Gains that lose a line score
+:data:`LOST_LINE_SCORE` without the suite being run. The outer loop's gains are tuned with the
+inner loop's. 2TSM is searched within its design rule (thesis
 3.17): ``alpha`` and the convergence time ``t_conv`` from ``x0 = DESIGN_X0`` give ``gamma1``
 and ``gamma2``.
 
