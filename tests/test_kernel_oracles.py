@@ -10,7 +10,7 @@ from wheelchair_gym.control.kinematic import wrap_angle
 from wheelchair_gym.dynamics.model import AnalyticPlant, DDMRModel, SinusoidalDisturbance
 from wheelchair_gym.dynamics.stability import FloorPolygonMargin, force_angles, support_points
 from wheelchair_gym.envs.stages import VELOCITY_ERROR_SCALE, Reward
-from wheelchair_gym.plant.localisation import _correct_row, _product, _upper
+from wheelchair_gym.plant.localisation import FilterState, _correct_row, _product, _upper
 from wheelchair_gym.robots import POWER_WHEELCHAIR
 
 RELATIVE = 1e-12
@@ -137,10 +137,17 @@ def test_correction_equals_the_estimator_docstring():
         cos_sin = np.array([[np.cos(T[2])], [np.sin(T[2])]])
         z = compose(T, odo_hist[head - 1, 0]) + rng.normal(0, 0.03, 3)
         P_rows = _upper(P)[:, None].copy()
-        _correct_row(
-            0, odo, dt, z[None], head, np.array([5]), cos_sin, P_rows, hist, odo_hist,
-            np.array([-1]), correction, _upper(R), dt,
-        )  # fmt: skip
+        state = FilterState(
+            last=odo_hist[head - 1],
+            count=np.array([5]),
+            cos_sin=cos_sin,
+            P=P_rows,
+            hist=hist,
+            odo_hist=odo_hist,
+            fixed=np.array([-1]),
+            correction=correction,
+        )
+        _correct_row(0, odo, dt, z[None], head, state, _upper(R), dt)
 
         o_f = odo_hist[head - 1, 0]
         x_f = compose(T, o_f)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -65,17 +66,19 @@ def checked_action(action: object, n: int) -> np.ndarray:
 
 
 @numba.njit(cache=True)
-def _episode_ends(
-    ref_x, ref_y, pose, tipped, step_count, max_error, episode_steps, pos_err, path_lost,
-    terminated, truncated,
-):  # fmt: skip
+def _episode_ends(ref_x, ref_y, pose, tipped, step_count, max_error, episode_steps):
     """Every robot's distance to the reference point, and whether its episode ends: lost (the
-    distance beyond ``max_error``) or tipped (terminated), or out of time (truncated)."""
+    distance beyond ``max_error``) or tipped (terminated), or out of time (truncated). Returns
+    ``(pos_err, path_lost, terminated, truncated)``, (n,) each."""
+    n = pose.shape[0]
+    pos_err, path_lost = np.empty(n), np.empty(n, dtype=np.bool_)
+    terminated, truncated = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
     for row in range(pose.shape[0]):
         pos_err[row] = math.hypot(ref_x[row] - pose[row, 0], ref_y[row] - pose[row, 1])
         path_lost[row] = pos_err[row] > max_error
         terminated[row] = tipped[row] or path_lost[row]
         truncated[row] = step_count[row] >= episode_steps and not terminated[row]
+    return pos_err, path_lost, terminated, truncated
 
 
 @numba.njit(cache=True)
@@ -112,7 +115,6 @@ class TrackingCore:
         self.dt = task.control_dt
         self.episode_steps = int(round(task.episode_length / self.dt))
         self.preview_steps = np.rint(np.array(PREVIEW_TIMES) / self.dt).astype(np.int64)
-        self._preview_times = np.array(PREVIEW_TIMES)
         self.reference = Reference(
             task.make_trajectory(), self.dt, self.episode_steps + int(self.preview_steps[-1])
         )
@@ -122,6 +124,17 @@ class TrackingCore:
         self.vel_scale = np.array(spec.envelope.speed)
         self.acc_scale = np.array(spec.envelope.accel)
         self.position_scale = spec.position_scale
+        self._frame_constants = FrameConstants(
+            tab_x=self.reference.table.x,
+            tab_y=self.reference.table.y,
+            preview=self.preview_steps,
+            position_scale=self.position_scale,
+            vel_scale=self.vel_scale,
+            acc_scale=self.acc_scale,
+            preview_scale=self.vel_scale[0] * np.array(PREVIEW_TIMES),
+            residual=policy.action_mode == "residual",
+            limit=OBS_LIMIT,
+        )
 
         gains = resolve_gains(
             task.robot, plant.plant, policy.base_controller, policy.controller_gains
@@ -272,13 +285,9 @@ class TrackingCore:
         obs = self.observe()
         ref = self.ref_now
         tipped = self.tip_test.step(truth)
-        n = self.n
-        pos_err, path_lost = np.empty(n), np.empty(n, dtype=np.bool_)
-        terminated, truncated = np.empty(n, dtype=np.bool_), np.empty(n, dtype=np.bool_)
-        _episode_ends(
-            ref.x, ref.y, truth.pose, tipped, self.step_count, self.max_error,
-            self.episode_steps, pos_err, path_lost, terminated, truncated,
-        )  # fmt: skip
+        pos_err, path_lost, terminated, truncated = _episode_ends(
+            ref.x, ref.y, truth.pose, tipped, self.step_count, self.max_error, self.episode_steps
+        )
         vel_err = truth.qd - cmd.qd
         reward, terms = self.reward.step(pos_err, applied, vel_err)
         reason = np.full(self.n, None, dtype=object)
@@ -329,29 +338,54 @@ class TrackingCore:
     def frame(self) -> np.ndarray:
         """The float32 observation frame of every robot (names in :data:`OBS_NAMES`) from the
         state estimate at the current control instant, one compiled loop (:func:`_observe`)."""
-        ref, tab = self.ref_now, self.reference.table
-        residual = self.cfg.policy.action_mode == "residual"
+        now, est, constants = self.ref_now, self.estimate, self._frame_constants
+        ref = now.x, now.y, now.theta, now.v, now.w, now.dv, now.dw
+        cmd = np.asarray(self.outer.current, dtype=float)
+        base = self.base_torque / self.torque_limit if constants.residual else self.base_torque
         out = np.empty((self.n, self.frames.shape[2]), dtype=np.float32)
         _observe(
-            self.estimate.pose, self.estimate.qd, np.asarray(self.outer.current, dtype=float),
-            ref.x, ref.y, ref.theta, ref.v, ref.w, ref.dv, ref.dw, tab.x, tab.y,
-            self.step_count, self.preview_steps, self.position_scale, self.vel_scale,
-            self.acc_scale, self.vel_scale[0] * self._preview_times, self.last_action,
-            self.base_torque / self.torque_limit if residual else self.base_torque, residual,
-            OBS_LIMIT, out,
-        )  # fmt: skip
+            est.pose, est.qd, cmd, ref, self.step_count, self.last_action, base, constants, out
+        )
         return out
 
 
+class FrameConstants(NamedTuple):
+    """What :func:`_observe` reads that is constant over the env's life (a kernel's inputs as
+    a NamedTuple, docs/architecture.md §2; the observation of §4)."""
+
+    tab_x: np.ndarray
+    """m, the reference's x at every control step of an episode and the preview beyond."""
+    tab_y: np.ndarray
+    """m, its y."""
+    preview: np.ndarray
+    """int, the preview points' steps ahead (:data:`PREVIEW_TIMES`)."""
+    position_scale: float
+    """m, the unit of the pose error."""
+    vel_scale: np.ndarray
+    """(m/s, rad/s), the units of the velocities."""
+    acc_scale: np.ndarray
+    """(m/s^2, rad/s^2), the units of the accelerations."""
+    preview_scale: np.ndarray
+    """m, the unit of each preview point: the distance at top speed in its time ahead."""
+    residual: bool
+    """Whether the frame ends with the base torque (``action_mode="residual"``)."""
+    limit: float
+    """Every value is clipped to +-``limit`` (:data:`OBS_LIMIT`)."""
+
+
 @numba.njit(cache=True)
-def _observe(
-    pose, qd, cmd, rx, ry, rth, rv, rw, rdv, rdw, tab_x, tab_y, step, preview, position_scale,
-    vel_scale, acc_scale, preview_scale, last_action, base, residual, limit, out,
-):  # fmt: skip
+def _observe(pose, qd, cmd, ref, step, last_action, base, constants, out):
     """The observation of every robot into ``out`` (n, obs_size) float32, in the order of
-    :data:`OBS_NAMES` (plus the scaled base torque in residual mode): the reference and its
-    preview points ``preview`` steps ahead (the table's end past it) in the robot frame, the
-    heading error, velocities and errors, each scaled and clipped to +-``limit``."""
+    :data:`OBS_NAMES` (plus the scaled base torque ``base`` in residual mode): the reference
+    ``ref`` (the fields of the :class:`~wheelchair_gym.trajectories.ReferenceSample` now, x, y,
+    theta, v, w, dv, dw) and its preview points ``constants.preview`` steps ahead (the table's
+    end past it) in the robot frame, the heading error, velocities and errors, each scaled and
+    clipped to +-``constants.limit`` (:class:`FrameConstants`)."""
+    rx, ry, rth, rv, rw, rdv, rdw = ref
+    tab_x, tab_y, preview = constants.tab_x, constants.tab_y, constants.preview
+    position_scale, vel_scale = constants.position_scale, constants.vel_scale
+    acc_scale, preview_scale = constants.acc_scale, constants.preview_scale
+    residual, limit = constants.residual, constants.limit
     last = tab_x.size - 1
     for row in range(out.shape[0]):
         x, y, th = pose[row, 0], pose[row, 1], pose[row, 2]

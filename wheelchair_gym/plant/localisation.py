@@ -16,6 +16,7 @@ determinism of :mod:`wheelchair_gym.plant.sensors`.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -172,14 +173,24 @@ class PositionFix:
         """s, each row's first sample time after its episode start."""
         self._noise = np.array([self.sigma, self.sigma, self.heading_sigma])
         self._start = np.full(n, np.nan)
-        self._taken = np.zeros(n, dtype=np.int64)
-        self._delivered = np.zeros(n, dtype=np.int64)
-        self._stamp = np.full((n, self.slots), np.nan)
-        self._queue = np.zeros((n, self.slots, 3))
-        self.fix = np.full((n, 3), np.nan)
+        self._state = FixQueue(
+            queue=np.zeros((n, self.slots, 3)),
+            stamp=np.full((n, self.slots), np.nan),
+            taken=np.zeros(n, dtype=np.int64),
+            delivered=np.zeros(n, dtype=np.int64),
+            fix=np.full((n, 3), np.nan),
+            fix_time=np.full(n, np.nan),
+        )
+
+    @property
+    def fix(self) -> np.ndarray:
         """The last delivered fix of each row (NaN before the first)."""
-        self.fix_time = np.full(n, np.nan)
+        return self._state.fix
+
+    @property
+    def fix_time(self) -> np.ndarray:
         """s, when the last delivered fix was sampled (NaN before the first)."""
+        return self._state.fix_time
 
     def reset(self, rows, rng: np.random.Generator, latency=None, phase=None) -> None:
         """New episodes for ``rows``: draw their latencies and phases (or take ``latency``,
@@ -190,11 +201,12 @@ class PositionFix:
         ph = draw_or_take("phase", phase, rng, (0.0, self.period), self.period, idx.size)
         self.latency[idx], self.phase[idx] = lat, ph
         self._start[idx] = np.nan
-        self._taken[idx] = 0
-        self._delivered[idx] = 0
-        self._stamp[idx] = np.nan
-        self.fix[idx] = np.nan
-        self.fix_time[idx] = np.nan
+        s = self._state
+        s.taken[idx] = 0
+        s.delivered[idx] = 0
+        s.stamp[idx] = np.nan
+        s.fix[idx] = np.nan
+        s.fix_time[idx] = np.nan
 
     def step(
         self, true_pose: np.ndarray, t: np.ndarray, rng: np.random.Generator
@@ -206,21 +218,38 @@ class PositionFix:
         true_pose = shaped("true_pose", true_pose, (self.n, 3))
         t = _times(t, self.n)
         tol = SNAP * self.dt
+        s = self._state
         due = np.empty(self.n, dtype=np.bool_)
-        sampled = _fixes_due(t, self._start, self.phase, self._taken, self.period, tol, due)
+        sampled = _fixes_due(t, self._start, self.phase, s.taken, self.period, tol, due)
         noise = _NO_NOISE
         if sampled and self._noise.any():
             noise = rng.standard_normal((sampled, 3))
         available = np.empty(self.n, dtype=np.bool_)
-        _queue_and_deliver(
-            true_pose, t, due, noise, self._noise, tol, self._queue, self._stamp, self._taken,
-            self._delivered, self.latency, self.fix, self.fix_time, available,
-        )  # fmt: skip
-        return available, self.fix.copy(), self.fix_time.copy()
+        _queue_and_deliver(true_pose, t, due, noise, self._noise, tol, self.latency, s, available)
+        return available, s.fix.copy(), s.fix_time.copy()
 
 
 _NO_NOISE = np.zeros((0, 3))
 """The noise draws of a step that samples no fix, or of a noiseless device."""
+
+
+class FixQueue(NamedTuple):
+    """The per-row state of :class:`PositionFix` as :func:`_queue_and_deliver` advances it in
+    place (a kernel's inputs as a NamedTuple, docs/architecture.md §2): the fixes in flight, a
+    ring of ``slots`` per row, and the last delivered."""
+
+    queue: np.ndarray
+    """(n, slots, 3), the sampled fixes [x, y, theta] (heading wrapped)."""
+    stamp: np.ndarray
+    """s, (n, slots), when each was sampled."""
+    taken: np.ndarray
+    """(n,) int, fixes sampled since the reset (the next slot is ``taken % slots``)."""
+    delivered: np.ndarray
+    """(n,) int, fixes delivered since the reset (the oldest in flight is ``delivered % slots``)."""
+    fix: np.ndarray
+    """(n, 3), the last delivered fix (NaN before the first)."""
+    fix_time: np.ndarray
+    """s, (n,), when the last delivered fix was sampled (NaN before the first)."""
 
 
 @numba.njit(cache=True)
@@ -237,14 +266,14 @@ def _fixes_due(t, start, phase, taken, period, tol, due):
 
 
 @numba.njit(cache=True)
-def _queue_and_deliver(
-    true_pose, t, due, noise, scale, tol, queue, stamp, taken, delivered, latency, fix,
-    fix_time, available,
-):  # fmt: skip
-    """:class:`PositionFix`'s queue, one pass over the rows: a due row's true pose plus
-    ``noise`` (standard normal, one row of draws per due row in row order; none for a
-    noiseless device) times ``scale`` enters its queue, heading wrapped; the oldest fix whose
-    latency has passed is delivered into ``fix`` and ``fix_time`` (``available`` (n,) bool)."""
+def _queue_and_deliver(true_pose, t, due, noise, scale, tol, latency, state, available):
+    """:class:`PositionFix`'s queue ``state`` (:class:`FixQueue`), one pass over the rows, in
+    place: a due row's true pose plus ``noise`` (standard normal, one row of draws per due row
+    in row order; none for a noiseless device) times ``scale`` enters its queue, heading
+    wrapped; the oldest fix whose latency has passed is delivered into ``state.fix`` and
+    ``state.fix_time`` (``available`` (n,) bool)."""
+    queue, stamp, taken, delivered = state.queue, state.stamp, state.taken, state.delivered
+    fix, fix_time = state.fix, state.fix_time
     slots = stamp.shape[1]
     drawn = 0
     for row in range(t.size):
@@ -384,8 +413,10 @@ class PoseEstimator:
         self.half_track = robot.half_track
         s, hs = positive("sigma", sigma), positive("heading_sigma", heading_sigma)
         self.measurement_cov = np.diag([s * s, s * s, hs * hs])
-        self._r = _upper(self.measurement_cov)
         self.wheel_variance = number("wheel_noise", wheel_noise, 0.0, 1.0) ** 2
+        self._params = FilterParams(
+            _upper(self.measurement_cov), self.half_track, self.wheel_variance, self.dt
+        )
         if not (isinstance(initial_sigma, (tuple, list)) and len(initial_sigma) == 2):
             raise ValueError(f"initial_sigma must be a (m, rad) pair, got {initial_sigma!r}")
         p0, h0 = (number("initial_sigma", v, 0.0, 10.0) for v in initial_sigma)
@@ -399,38 +430,50 @@ class PoseEstimator:
         """The output [x, y, theta] of the last step: the pose the controllers see."""
         self.filtered = np.zeros((n, 3))
         """The filter's own estimate [x, y, theta] of the last step (mode ``"odometry+fix"``)."""
-        self.correction = np.zeros((n, 3))
-        """The filter's rigid transform T with filtered = T ∘ odometry."""
-        self.output_correction = np.zeros((n, 3))
-        """The output's rigid transform T_out with pose = T_out ∘ odometry."""
-        self._cos_sin = np.stack([np.ones(n), np.zeros(n)])  # of the correction's heading
-        self._out_cos_sin = np.stack([np.ones(n), np.zeros(n)])  # of the output correction's
         self._p0 = _upper(self.initial_cov)
-        self._P = np.repeat(self._p0[:, None], n, axis=1)
-        self._odo = np.zeros((self.slots, n, 3))
-        self._hist = np.zeros((self.slots, 6, n))
         self._head = 0
-        self._fixed = np.full(n, -1, dtype=np.int64)
-        self._count = np.zeros(n, dtype=np.int64)
-        self._last = np.zeros((n, 3))
+        self._filter = FilterState(
+            last=np.zeros((n, 3)),
+            count=np.zeros(n, dtype=np.int64),
+            cos_sin=np.stack([np.ones(n), np.zeros(n)]),
+            P=np.repeat(self._p0[:, None], n, axis=1),
+            hist=np.zeros((self.slots, 6, n)),
+            odo_hist=np.zeros((self.slots, n, 3)),
+            fixed=np.full(n, -1, dtype=np.int64),
+            correction=np.zeros((n, 3)),
+        )
+        self._output = OutputState(
+            correction=np.zeros((n, 3)), cos_sin=np.stack([np.ones(n), np.zeros(n)])
+        )
+
+    @property
+    def correction(self) -> np.ndarray:
+        """The filter's rigid transform T with filtered = T ∘ odometry, (n, 3)."""
+        return self._filter.correction
+
+    @property
+    def output_correction(self) -> np.ndarray:
+        """The output's rigid transform T_out with pose = T_out ∘ odometry, (n, 3)."""
+        return self._output.correction
 
     @property
     def cov(self) -> np.ndarray:
         """(n, 3, 3), the covariance P of the estimate (a copy; mode ``"odometry+fix"`` only,
         the initial covariance otherwise)."""
-        return _full(self._P.T)
+        return _full(self._filter.P.T)
 
     def reset(self, rows, rng: np.random.Generator) -> None:
         """New episodes for ``rows``: no correction (of the filter and of the output), the
         initial covariance, no history (the estimate starts where the odometry was reset)."""
         idx = row_index(rows, self.n)
-        self.correction[idx] = 0.0
-        self.output_correction[idx] = 0.0
-        self._cos_sin[:, idx] = [[1.0], [0.0]]
-        self._out_cos_sin[:, idx] = [[1.0], [0.0]]
-        self._P[:, idx] = self._p0[:, None]
-        self._count[idx] = 0
-        self._fixed[idx] = -1
+        f, out = self._filter, self._output
+        f.correction[idx] = 0.0
+        out.correction[idx] = 0.0
+        f.cos_sin[:, idx] = [[1.0], [0.0]]
+        out.cos_sin[:, idx] = [[1.0], [0.0]]
+        f.P[:, idx] = self._p0[:, None]
+        f.count[idx] = 0
+        f.fixed[idx] = -1
 
     def step(
         self,
@@ -466,17 +509,11 @@ class PoseEstimator:
         self._head = (self._head + 1) % self.slots
         odo = np.ascontiguousarray(odo)
         self.filtered = np.empty((self.n, 3))
-        _filter_step(
-            odo, t, available, z, fix_time, self._head, self._last, self._count, self._cos_sin,
-            self._P, self._hist, self._odo, self._fixed, self.correction, self._r,
-            self.half_track, self.wheel_variance, self.dt, self.filtered,
-        )  # fmt: skip
+        fix = available, z, fix_time
+        _filter_step(odo, t, fix, self._head, self._filter, self._params, self.filtered)
         if self.smoothing:
             self.pose = np.empty((self.n, 3))
-            _smooth_rows(
-                odo, self.filtered, self._gain, self._max_step, self.output_correction,
-                self._out_cos_sin, self.pose,
-            )  # fmt: skip
+            _smooth_rows(odo, self.filtered, self._gain, self._max_step, self._output, self.pose)
         else:
             self.pose = self.filtered.copy()
         return self.pose.copy()
@@ -493,15 +530,64 @@ _NO_FIX = (np.zeros(0, dtype=np.bool_), np.zeros((0, 3)), np.zeros(0))
 """``available``, ``z``, ``fix_time`` of a step without a fix to correct by."""
 
 
+class FilterState(NamedTuple):
+    """The per-row state of :class:`PoseEstimator`'s filter as :func:`_filter_step` advances it
+    in place (a kernel's inputs as a NamedTuple, docs/architecture.md §2); the history is a ring
+    of ``slots`` periods."""
+
+    last: np.ndarray
+    """(n, 3), the odometry pose of the last step."""
+    count: np.ndarray
+    """(n,) int, steps since the reset."""
+    cos_sin: np.ndarray
+    """(2, n), the cosine and sine of the correction's heading."""
+    P: np.ndarray
+    """(6, n), the covariance's six entries (:data:`_UPPER`)."""
+    hist: np.ndarray
+    """(slots, 6, n), ``P`` at each stored period."""
+    odo_hist: np.ndarray
+    """(slots, n, 3), the odometry pose at each stored period."""
+    fixed: np.ndarray
+    """(n,) int, ``count`` at the last correction (-1: none since the reset)."""
+    correction: np.ndarray
+    """(n, 3), the rigid transform ``T`` with filtered = T ∘ odometry."""
+
+
+class FilterParams(NamedTuple):
+    """The constants :func:`_filter_step` reads, symbols of :class:`PoseEstimator`'s
+    docstring (docs/architecture.md §2)."""
+
+    R: np.ndarray
+    """(6,), the fix noise covariance's six entries (:data:`_UPPER`)."""
+    half_track: float
+    """m, the nominal ``L``."""
+    wheel_variance: float
+    """m, ``k^2``."""
+    dt: float
+    """s, the period between steps."""
+
+
+class OutputState(NamedTuple):
+    """The state of :class:`PoseEstimator`'s smooth output as :func:`_smooth_rows` advances it
+    in place (docs/architecture.md §2)."""
+
+    correction: np.ndarray
+    """(n, 3), the rigid transform ``T_out`` with pose = T_out ∘ odometry."""
+    cos_sin: np.ndarray
+    """(2, n), the cosine and sine of its heading."""
+
+
 @numba.njit(cache=True)
-def _filter_step(
-    odo, t, available, z, fix_time, head, last, count, cos_sin, P, hist, odo_hist, fixed,
-    correction, R, half_track, wheel_variance, dt, pose,
-):  # fmt: skip
-    """One step of :class:`PoseEstimator` (its docstring's equations), in place: the
+def _filter_step(odo, t, fix, head, state, params, pose):
+    """One step of :class:`PoseEstimator` (its docstring's equations), the ``state``
+    (:class:`FilterState`) advanced in place under ``params`` (:class:`FilterParams`): the
     prediction (:func:`_predict_rows`), the history slot ``head`` stored, the correction of
-    each row whose fix is ``available`` (:func:`_correct_row`), and the estimate into ``pose``."""
-    _predict_rows(odo, last, count, cos_sin, P, half_track, wheel_variance)
+    each row whose ``fix`` (``available``, ``z``, ``fix_time``) is available
+    (:func:`_correct_row`), and the estimate into ``pose``."""
+    available, z, fix_time = fix
+    last, count, cos_sin, P = state.last, state.count, state.cos_sin, state.P
+    hist, odo_hist, correction = state.hist, state.odo_hist, state.correction
+    _predict_rows(odo, state, params)
     for row in range(odo.shape[0]):
         count[row] += 1
         for c in range(3):
@@ -510,10 +596,7 @@ def _filter_step(
             hist[head, e, row] = P[e, row]
     for row in range(available.size):
         if available[row]:
-            _correct_row(
-                row, odo, t[row] - fix_time[row], z, head, count, cos_sin, P, hist, odo_hist,
-                fixed, correction, R, dt,
-            )  # fmt: skip
+            _correct_row(row, odo, t[row] - fix_time[row], z, head, state, params.R, params.dt)
     for row in range(odo.shape[0]):
         for c in range(3):
             last[row, c] = odo[row, c]
@@ -523,11 +606,12 @@ def _filter_step(
 
 
 @numba.njit(cache=True)
-def _smooth_rows(odo, filtered, gain, max_step, out_correction, out_cos_sin, pose):
+def _smooth_rows(odo, filtered, gain, max_step, state, pose):
     """:class:`PoseEstimator`'s output, in place: per row the pose ``T_out ∘ odo`` moved the
     fraction ``gain`` of the way to ``filtered`` (heading wrapped; the position step at most
     ``max_step[0]`` m long, the heading's at most ``max_step[1]`` rad) into ``pose``, and
-    ``T_out`` (``out_correction``, ``out_cos_sin``) the rigid transform that gives it."""
+    ``T_out`` (``state``, :class:`OutputState`) the rigid transform that gives it."""
+    out_correction, out_cos_sin = state.correction, state.cos_sin
     for row in range(odo.shape[0]):
         T, o = out_correction[row], odo[row]
         y = _compose_row(T, out_cos_sin[0, row], out_cos_sin[1, row], o)
@@ -553,11 +637,12 @@ def _compose_row(a, c, s, b):
 
 
 @numba.njit(cache=True)
-def _correct_row(
-    row, odo, age, z, head, count, cos_sin, P, hist, odo_hist, fixed, correction, R, dt
-):  # fmt: skip
+def _correct_row(row, odo, age, z, head, state, R, dt):
     """The correction of :class:`PoseEstimator`'s docstring for ``row`` by its fix ``z[row]``
-    sampled ``age`` s ago (ignored when older than the stored history)."""
+    sampled ``age`` s ago (ignored when older than the stored history), of the filter's
+    ``state`` (:class:`FilterState`) in place, with ``R`` and ``dt`` of :class:`FilterParams`."""
+    count, cos_sin, P, hist = state.count, state.cos_sin, state.P, state.hist
+    odo_hist, fixed, correction = state.odo_hist, state.fixed, state.correction
     slots = odo_hist.shape[0]
     s = age / dt
     whole = np.rint(s)
@@ -624,10 +709,12 @@ def _product(a, b):
 
 
 @numba.njit(cache=True)
-def _predict_rows(odo, last, count, cos_sin, P, half_track, wheel_variance):
-    """:class:`PoseEstimator`'s prediction of ``P`` (its six entries along axis 0, in place)
-    from the odometry increment ``last -> odo`` of each row (none in a row's first step)."""
-    L = half_track
+def _predict_rows(odo, state, params):
+    """:class:`PoseEstimator`'s prediction of ``state.P`` (:class:`FilterState`; its six
+    entries along axis 0, in place) from the odometry increment ``state.last -> odo`` of each
+    row (none in a row's first step), with ``params`` (:class:`FilterParams`)."""
+    last, count, cos_sin, P = state.last, state.count, state.cos_sin, state.P
+    L, wheel_variance = params.half_track, params.wheel_variance
     for row in range(odo.shape[0]):
         o0, o1, o2 = odo[row, 0], odo[row, 1], odo[row, 2]
         l0, l1, l2 = (o0, o1, o2) if count[row] == 0 else (last[row, 0], last[row, 1], last[row, 2])
