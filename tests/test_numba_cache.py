@@ -130,3 +130,20 @@ def test_a_corrupt_cache_file_is_recompiled_and_rewritten(tmp_path):
         assert stderr.count("recompiling over a corrupt kernel cache file") == 1, stderr
     healed, stderr = _probe(site, NUMBA_CACHE_DIR=str(cache))
     assert healed == {**first, "hits": 1, "misses": 0} and "corrupt" not in stderr
+
+
+def test_key_folders_of_old_sources_are_removed_once_stale(tmp_path):
+    from wheelchair_gym.kernel_cache import STALE_AFTER, _prune_stale
+
+    current, recent, stale = (tmp_path / k for k in ("a" * 16, "b" * 16, "c" * 16))
+    other = tmp_path / "not-a-key"  # anything else in the root is left alone
+    for folder in (current, recent, stale, other):
+        (folder / "control").mkdir(parents=True)
+    old = os.stat(stale).st_mtime - STALE_AFTER - 60
+    for folder in (current, stale, other):
+        os.utime(folder, (old, old))
+    _prune_stale(current)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [current.name, recent.name, other.name]
+    )
+    assert os.stat(current).st_mtime > old + STALE_AFTER  # refreshed: in use

@@ -6,7 +6,9 @@ registers a cache locator that files every kernel of this package under
 ``<root>/<key>/<subpackage>``, the key a hash of all the package's ``.py`` sources, so that any
 edit recompiles; the root is the first writable of ``$NUMBA_CACHE_DIR/wheelchair_gym`` (when
 set) or the package's ``__pycache__/kernels`` and the user's numba cache, else a temporary
-directory. A corrupt cache file reads as a miss, so its kernel recompiles
+directory. A corrupt cache file reads as a miss, so its kernel recompiles. Each process
+refreshes its key folder's time and removes the other key folders of its root that no process
+has opened for :data:`STALE_AFTER` (earlier versions of the sources, about 2.5 MB each)
 (docs/architecture.md, "The compiled-kernel cache").
 """
 
@@ -18,6 +20,7 @@ import hashlib
 import os
 import shutil
 import tempfile
+import time
 import warnings
 from pathlib import Path
 
@@ -25,6 +28,8 @@ from numba.core import caching, config
 from numba.misc.appdirs import AppDirs
 
 PACKAGE = Path(__file__).resolve().parent
+STALE_AFTER = 7 * 24 * 3600.0
+"""s: a key folder that no process has opened for this long is removed by the next process."""
 
 
 class KernelCacheWarning(RuntimeWarning):
@@ -68,6 +73,7 @@ def cache_dir() -> Path:
     tried = [root / source_key() for root in _candidate_roots()]
     for path in tried:
         if _writable(path):
+            _prune_stale(path)
             return path
     path = Path(tempfile.mkdtemp(prefix="wheelchair_gym-kernels-"))
     atexit.register(shutil.rmtree, path, ignore_errors=True)
@@ -78,6 +84,29 @@ def cache_dir() -> Path:
         stacklevel=1,
     )
     return path
+
+
+def _prune_stale(current: Path) -> None:
+    """Refresh the time of the key folder ``current`` and remove its siblings, the key folders
+    of other source versions, that are older than :data:`STALE_AFTER` (best effort)."""
+    now = time.time()
+    try:
+        os.utime(current)
+        siblings = list(current.parent.iterdir())
+    except OSError:
+        return
+    for path in siblings:
+        name = path.name
+        if name == current.name or len(name) != 16 or not all(c in HEX for c in name):
+            continue
+        try:
+            if now - path.stat().st_mtime > STALE_AFTER:
+                shutil.rmtree(path, ignore_errors=True)
+        except OSError:
+            continue
+
+
+HEX = frozenset("0123456789abcdef")
 
 
 class PackageLocator(caching._CacheLocator):
