@@ -1,6 +1,7 @@
 """The compiled-kernel cache (docs/architecture.md, "The compiled-kernel cache"): an edited kernel
 recompiles the cached callers that inline it from other modules, a read-only install compiles
-into a temporary directory, and a corrupt cache file is recompiled and rewritten. Each test runs
+into a temporary directory, a corrupt cache file is recompiled and rewritten, the first run of
+a version says that it compiles, and old versions' folders go once stale. Each test runs
 a copy of the package in fresh interpreters, so that every run starts from the cache on disk."""
 
 import json
@@ -118,7 +119,8 @@ def test_a_read_only_install_compiles_into_a_temporary_directory(tmp_path):
 def test_a_corrupt_cache_file_is_recompiled_and_rewritten(tmp_path):
     site = _copy_package(tmp_path / "site")
     cache = tmp_path / "numba-cache"
-    first, _ = _probe(site, NUMBA_CACHE_DIR=str(cache))
+    first, stderr = _probe(site, NUMBA_CACHE_DIR=str(cache))
+    assert stderr.count("first run of these sources") == 1, stderr  # says it compiles, once
     assert not (site / "wheelchair_gym" / "__pycache__" / "kernels").exists()
     pattern = "wheelchair_gym/*/control/dynamic._sliding_mode_torque-*"
     (index,) = cache.glob(pattern + ".nbi")
@@ -130,6 +132,7 @@ def test_a_corrupt_cache_file_is_recompiled_and_rewritten(tmp_path):
         assert stderr.count("recompiling over a corrupt kernel cache file") == 1, stderr
     healed, stderr = _probe(site, NUMBA_CACHE_DIR=str(cache))
     assert healed == {**first, "hits": 1, "misses": 0} and "corrupt" not in stderr
+    assert "first run" not in stderr
 
 
 def test_key_folders_of_old_sources_are_removed_once_stale(tmp_path):

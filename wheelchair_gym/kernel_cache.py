@@ -19,6 +19,7 @@ import functools
 import hashlib
 import os
 import shutil
+import sys
 import tempfile
 import time
 import warnings
@@ -72,8 +73,11 @@ def cache_dir() -> Path:
     directory of this process, removed at exit, with one warning."""
     tried = [root / source_key() for root in _candidate_roots()]
     for path in tried:
+        fresh = not path.exists()
         if _writable(path):
             _prune_stale(path)
+            if fresh:
+                print(FIRST_RUN.format(path=path), file=sys.stderr)
             return path
     path = Path(tempfile.mkdtemp(prefix="wheelchair_gym-kernels-"))
     atexit.register(shutil.rmtree, path, ignore_errors=True)
@@ -107,6 +111,11 @@ def _prune_stale(current: Path) -> None:
 
 
 HEX = frozenset("0123456789abcdef")
+FIRST_RUN = (
+    "wheelchair_gym: first run of these sources: each simulation kernel compiles on its first "
+    "use (about 30 s in all, once) into {path}"
+)
+"""The one line a process prints when it makes its key folder."""
 
 
 class PackageLocator(caching._CacheLocator):
