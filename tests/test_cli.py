@@ -304,3 +304,27 @@ def test_reused_episodes_of_another_revision_are_flagged(tmp_path, capsys, monke
     else:
         assert "recorded by git revision(s) ['0ld0ld0']" in text and "to run them again" in text
         assert main(argv) == 0  # the same episodes, still flagged until they are run again
+
+
+def test_servo_reports_a_lost_line_as_its_row_and_runs_the_rest(tmp_path, monkeypatch, capsys):
+    from wheelchair_gym.evaluation import servo_checks
+
+    def line(name, *args):
+        if name == "lsm":
+            raise servo_checks.LineLost("lsm: the straight line ended at t = 2.00 s")
+        return servo_checks.StraightLine(0.01, 3.0, 12.0, 0.004)
+
+    def step(name, *args):
+        t = np.array([1.0, 2.0])
+        return servo_checks.VelocityStep((0.5, 0.75), t, np.full(2, 0.5), np.full(2, 0.75))
+
+    monkeypatch.setattr(servo_checks, "straight_line", line)
+    monkeypatch.setattr(servo_checks, "velocity_step", step)
+    out = tmp_path / "servo.json"
+    argv = ["servo", "--controller", "lsm,pid", "--backend", "analytic", "--json", str(out)]
+    assert main(argv) == 0
+    lost, held = json.loads(out.read_text())
+    assert lost["yaw_rate_std"] is None and "t = 2.00 s" in lost["line_lost"]
+    assert lost["step_w_2s"] == 1.0  # its step still ran
+    assert held["controller"] == "pid" and held["torque_std"] == 3.0
+    assert "lost" in capsys.readouterr().out

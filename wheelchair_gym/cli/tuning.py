@@ -54,7 +54,7 @@ def cmd_tune(args: argparse.Namespace, console: Console) -> int:
 
 def cmd_servo(args: argparse.Namespace, console: Console) -> int:
     """``servo``: the straight-line and velocity-step checks (docs/baselines.md §1)."""
-    from wheelchair_gym.evaluation.servo_checks import straight_line, velocity_step
+    from wheelchair_gym.evaluation.servo_checks import LineLost, straight_line, velocity_step
 
     table = Table(
         title="Servo checks: power chair, real plant, 75 kg centred, straight line at 1 m/s and "
@@ -69,17 +69,23 @@ def cmd_servo(args: argparse.Namespace, console: Console) -> int:
     real_plant = json.loads(args.real_plant) if args.real_plant else {}
     for backend in args.backend:
         for name in args.controller:
-            line = straight_line(name, backend, real_plant, gains)
             step = velocity_step(name, backend, real_plant, gains)
-            row = {
-                "controller": name, "backend": backend,
-                "yaw_rate_std": line.yaw_rate_std, "torque_std": line.torque_std,
-                "energy_wh_km": line.energy_wh_per_km,
-                "lateral_rmse_mm": 1000 * line.rmse_lateral,
-                "step_w_1s": step.share_1s, "step_w_2s": step.share_2s,
-            }  # fmt: skip
+            row = {"controller": name, "backend": backend}
+            try:
+                line = straight_line(name, backend, real_plant, gains)
+            except LineLost as lost:  # a row of its own, the other rows still run
+                row |= dict.fromkeys(cols[2:6]) | {"line_lost": str(lost)}
+                console.print(f"[yellow]{lost}[/yellow]")
+            else:
+                row |= {
+                    "yaw_rate_std": line.yaw_rate_std, "torque_std": line.torque_std,
+                    "energy_wh_km": line.energy_wh_per_km,
+                    "lateral_rmse_mm": 1000 * line.rmse_lateral,
+                }  # fmt: skip
+            row |= {"step_w_1s": step.share_1s, "step_w_2s": step.share_2s}
             rows.append(row)
-            table.add_row(name, backend, *(f"{row[c]:.3f}" for c in cols[2:]))
+            cells = ("lost" if row[c] is None else f"{row[c]:.3f}" for c in cols[2:])
+            table.add_row(name, backend, *cells)
     console.print(table)
     if args.json:
         write_json_atomic(Path(args.json), rows)
