@@ -1,20 +1,26 @@
-"""PPO training throughput, in env-steps per second, on each backend and on a trivial env.
+"""PPO training throughput, in env-steps per second, on each backend and on a trivial env, for
+two recipes.
 
-The same PPO (stable-baselines3, ``MlpPolicy`` pi/vf [64, 64] tanh, ``n_steps`` 256 per env,
-batch 512, 10 epochs, VecNormalize on observations and rewards, CPU, one torch thread) trains on
-``wheelchair_gym/WheelchairTrackResidual-v0`` (the residual-PPO task) through:
+The same PPO (stable-baselines3, ``MlpPolicy`` pi/vf [64, 64] tanh, VecNormalize on
+observations and rewards, CPU, one torch thread) trains on
+``wheelchair_gym/WheelchairTrackResidual-v0`` (the residual-PPO task) with two recipes:
 
-- ``analytic``: :class:`wheelchair_gym.training.vec_env.TrackingSB3VecEnv`, 16 robots in one
-  batched numpy call (the training setup of ``training/*.yaml``);
-- ``pybullet``: SB3's ``DummyVecEnv`` of 2 PyBullet envs (100 Hz control, 1 kHz physics);
-- ``trivial``: ``DummyVecEnv`` of 16 envs with the same spaces that do nothing (zero
-  observation, zero reward, 2000-step episodes): the cost of PPO itself.
+- ``shipped``: ``n_steps`` 256 per env, batch 512, 10 epochs (the shape of ``configs/*.yaml``);
+- ``large``: 1024 envs, ``n_steps`` 16, batch 8192, 4 epochs (large-batch PPO: the same
+  16,384 steps a rollout, a tenth of the gradient steps per sample).
+
+The cases: ``analytic`` (:class:`wheelchair_gym.training.vec_env.TrackingSB3VecEnv`, the robots
+in one batched numpy call), ``pybullet`` (SB3's ``DummyVecEnv`` of 2 PyBullet envs, 100 Hz
+control, 1 kHz physics; shipped recipe only) and ``trivial`` (envs with the same spaces that do
+nothing: zero observation, zero reward; the cost of PPO itself, the ceiling of each recipe:
+a ``DummyVecEnv`` of 16 for ``shipped``, one batched VecEnv of 1024 for ``large``, since 1024
+Python envs would time Python's loop instead of PPO).
 
 For each: ``env-only`` (``venv.step`` with fixed random actions, no learning) and ``ppo``
 (``model.learn`` over whole rollouts, after one warm-up rollout) in env-steps/s; the share of
 PPO's time spent in the env is estimated two ways: ``ppo / env-only`` (the env as fast inside PPO
-as alone) and ``1 - ppo / ppo_trivial`` (all time beyond PPO's own cost on the trivial env: the
-env as PPO's actions drive it). Timed with ``time.perf_counter`` on one core.
+as alone) and ``1 - ppo / ppo_trivial`` with the trivial env of the same recipe (all time beyond
+PPO's own cost: the env as PPO's actions drive it). Timed with ``time.perf_counter`` on one core.
 
 Run: ``.venv/bin/python benchmarks/bench_training.py``; writes ``benchmarks/results/training.json``.
 """
@@ -36,17 +42,54 @@ import wheelchair_gym  # noqa: E402, F401  (registers the ids)
 from wheelchair_gym.training.vec_env import make_vec_env  # noqa: E402
 
 ENV_ID = "wheelchair_gym/WheelchairTrackResidual-v0"
-N_STEPS = 256
-PPO_KWARGS = {
-    "n_steps": N_STEPS,
-    "batch_size": 512,
-    "n_epochs": 10,
-    "policy_kwargs": {"net_arch": {"pi": [64, 64], "vf": [64, 64]}, "activation_fn": torch.nn.Tanh},
+POLICY = {"net_arch": {"pi": [64, 64], "vf": [64, 64]}, "activation_fn": torch.nn.Tanh}
+RECIPES = {
+    "shipped": {"n_steps": 256, "batch_size": 512, "n_epochs": 10},
+    "large": {"n_steps": 16, "batch_size": 8192, "n_epochs": 4},
 }
-CASES = {"analytic": 16, "pybullet": 2, "trivial": 16}
-"""Case -> number of envs."""
-ROLLOUTS = {"analytic": 4, "pybullet": 2, "trivial": 4}
-"""Timed PPO rollouts (each n_envs x N_STEPS env steps) per case."""
+"""Recipe -> PPO's rollout and update shape."""
+CASES = {  # case -> (env, recipe, number of envs, timed rollouts)
+    "analytic": ("analytic", "shipped", 16, 4),
+    "pybullet": ("pybullet", "shipped", 2, 2),
+    "trivial": ("trivial", "shipped", 16, 4),
+    "analytic-large": ("analytic", "large", 1024, 4),
+    "trivial-large": ("trivial-batched", "large", 1024, 4),
+}
+
+
+class TrivialVecEnv(VecEnv):
+    """``n`` do-nothing envs stepped as one batch: zero observations and rewards, never done."""
+
+    def __init__(self, n: int, observation_space, action_space) -> None:
+        super().__init__(n, observation_space, action_space)
+        self._obs = np.zeros((n, *observation_space.shape), dtype=np.float32)
+        self._reward = np.zeros(n, dtype=np.float32)
+        self._done = np.zeros(n, dtype=bool)
+        self._infos = [{} for _ in range(n)]
+
+    def reset(self):
+        return self._obs
+
+    def step_async(self, actions) -> None:
+        pass
+
+    def step_wait(self):
+        return self._obs, self._reward, self._done, self._infos
+
+    def close(self) -> None:
+        pass
+
+    def get_attr(self, attr_name, indices=None):
+        return [None] * self.num_envs
+
+    def set_attr(self, attr_name, value, indices=None) -> None:
+        pass
+
+    def env_method(self, method_name, *args, indices=None, **kwargs):
+        return [None] * self.num_envs
+
+    def env_is_wrapped(self, wrapper_class, indices=None):
+        return [False] * self.num_envs
 
 
 class TrivialEnv(gym.Env):
@@ -67,15 +110,14 @@ class TrivialEnv(gym.Env):
         return self._zero, 0.0, False, self._t >= 2000, {}
 
 
-def make_case(name: str) -> VecEnv:
-    n = CASES[name]
-    if name == "analytic":
-        return make_vec_env(ENV_ID, n, {"backend": "analytic"}, seed=0)
-    if name == "pybullet":
-        return make_vec_env(ENV_ID, n, {"backend": "pybullet"}, seed=0)
+def make_case(kind: str, n: int) -> VecEnv:
+    if kind in ("analytic", "pybullet"):
+        return make_vec_env(ENV_ID, n, {"backend": kind}, seed=0)
     template = gym.make(ENV_ID, backend="analytic")
     obs_space, act_space = template.observation_space, template.action_space
     template.close()
+    if kind == "trivial-batched":
+        return TrivialVecEnv(n, obs_space, act_space)
     venv = DummyVecEnv([lambda: TrivialEnv(obs_space, act_space) for _ in range(n)])
     venv.seed(0)
     return venv
@@ -95,10 +137,12 @@ def env_only(venv: VecEnv, vector_steps: int) -> float:
     return vector_steps * venv.num_envs / (time.perf_counter() - start)
 
 
-def ppo_rate(venv: VecEnv, rollouts: int) -> float:
+def ppo_rate(venv: VecEnv, recipe: dict, rollouts: int) -> float:
     """env-steps/s of ``PPO.learn`` over ``rollouts`` whole rollouts, after a warm-up one."""
-    model = PPO("MlpPolicy", VecNormalize(venv), seed=0, device="cpu", **PPO_KWARGS)
-    per_rollout = N_STEPS * venv.num_envs
+    model = PPO(
+        "MlpPolicy", VecNormalize(venv), seed=0, device="cpu", policy_kwargs=POLICY, **recipe
+    )
+    per_rollout = recipe["n_steps"] * venv.num_envs
     model.learn(per_rollout)
     start = time.perf_counter()
     model.learn(rollouts * per_rollout, reset_num_timesteps=False)
@@ -108,29 +152,31 @@ def ppo_rate(venv: VecEnv, rollouts: int) -> float:
 def main() -> None:
     torch.set_num_threads(1)
     results = {}
-    for name in CASES:
-        venv = make_case(name)
-        env_rate = env_only(venv, N_STEPS)
-        train_rate = ppo_rate(venv, ROLLOUTS[name])
+    for name, (kind, recipe, n, rollouts) in CASES.items():
+        venv = make_case(kind, n)
+        env_rate = env_only(venv, 256)
+        train_rate = ppo_rate(venv, RECIPES[recipe], rollouts)
         venv.close()
         results[name] = {
-            "n_envs": CASES[name],
+            "env": kind,
+            "recipe": recipe,
+            "n_envs": n,
             "env_only_steps_per_s": env_rate,
             "ppo_steps_per_s": train_rate,
             "env_share_of_ppo_time": train_rate / env_rate,
         }
-    trivial = results["trivial"]["ppo_steps_per_s"]
-    for r in results.values():
-        # the time per step beyond PPO's own (the trivial env's): the env as PPO drives it
-        r["time_beyond_trivial"] = 1.0 - r["ppo_steps_per_s"] / trivial
+    ceiling = {r["recipe"]: r["ppo_steps_per_s"] for r in results.values() if "trivial" in r["env"]}
     print(
-        f"{'case':10} {'n_envs':>6} {'env-only/s':>11} {'PPO/s':>9} {'env share':>9} "
-        f"{'vs trivial':>10} {'beyond trivial':>14}"
+        f"{'case':15} {'recipe':8} {'n_envs':>6} {'env-only/s':>11} {'PPO/s':>9} "
+        f"{'env share':>9} {'vs trivial':>10} {'beyond trivial':>14}"
     )
     for name, r in results.items():
-        r["ppo_vs_trivial"] = r["ppo_steps_per_s"] / trivial
+        # the time per step beyond PPO's own (the same recipe's trivial env): the env as PPO
+        # drives it
+        r["ppo_vs_trivial"] = r["ppo_steps_per_s"] / ceiling[r["recipe"]]
+        r["time_beyond_trivial"] = 1.0 - r["ppo_vs_trivial"]
         print(
-            f"{name:10} {r['n_envs']:6d} {r['env_only_steps_per_s']:11.0f} "
+            f"{name:15} {r['recipe']:8} {r['n_envs']:6d} {r['env_only_steps_per_s']:11.0f} "
             f"{r['ppo_steps_per_s']:9.0f} {r['env_share_of_ppo_time']:9.2f} "
             f"{r['ppo_vs_trivial']:10.2f} {r['time_beyond_trivial']:14.2f}"
         )
@@ -139,8 +185,11 @@ def main() -> None:
         {
             "benchmark": "bench_training",
             "env_id": ENV_ID,
-            "ppo": {**PPO_KWARGS, "policy_kwargs": "pi/vf [64, 64] tanh"},
-            "rollouts_timed": ROLLOUTS,
+            "ppo": {"recipes": RECIPES, "policy_kwargs": "pi/vf [64, 64] tanh"},
+            "cases": {
+                k: dict(zip(("env", "recipe", "n_envs", "rollouts_timed"), v, strict=True))
+                for k, v in CASES.items()
+            },
             "results": results,
             "environment": environment(CPUS),
         },
