@@ -31,6 +31,12 @@ from numba.misc.appdirs import AppDirs
 PACKAGE = Path(__file__).resolve().parent
 STALE_AFTER = 7 * 24 * 3600.0
 """s: a key folder that no process has opened for this long is removed by the next process."""
+HEX = frozenset("0123456789abcdef")
+FIRST_RUN = (
+    "wheelchair_gym: first run of these sources: each simulation kernel compiles on its first "
+    "use (about 30 s in all, once) into {path}"
+)
+"""The one line a process prints when it makes its key folder."""
 
 
 class KernelCacheWarning(RuntimeWarning):
@@ -108,14 +114,6 @@ def _prune_stale(current: Path) -> None:
                 shutil.rmtree(path, ignore_errors=True)
         except OSError:
             continue
-
-
-HEX = frozenset("0123456789abcdef")
-FIRST_RUN = (
-    "wheelchair_gym: first run of these sources: each simulation kernel compiles on its first "
-    "use (about 30 s in all, once) into {path}"
-)
-"""The one line a process prints when it makes its key folder."""
 
 
 class PackageLocator(caching._CacheLocator):
