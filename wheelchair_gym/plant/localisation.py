@@ -182,16 +182,6 @@ class PositionFix:
             fix_time=np.full(n, np.nan),
         )
 
-    @property
-    def fix(self) -> np.ndarray:
-        """The last delivered fix of each row (NaN before the first)."""
-        return self._state.fix
-
-    @property
-    def fix_time(self) -> np.ndarray:
-        """s, when the last delivered fix was sampled (NaN before the first)."""
-        return self._state.fix_time
-
     def reset(self, rows, rng: np.random.Generator, latency=None, phase=None) -> None:
         """New episodes for ``rows``: draw their latencies and phases (or take ``latency``,
         ``phase``, s) and empty their queues."""
@@ -450,11 +440,6 @@ class PoseEstimator:
     def correction(self) -> np.ndarray:
         """The filter's rigid transform T with filtered = T ∘ odometry, (n, 3)."""
         return self._filter.correction
-
-    @property
-    def output_correction(self) -> np.ndarray:
-        """The output's rigid transform T_out with pose = T_out ∘ odometry, (n, 3)."""
-        return self._output.correction
 
     @property
     def cov(self) -> np.ndarray:
