@@ -209,3 +209,49 @@ def test_tuned_defaults_written_by_two_studies_keep_each_others_gains(tmp_path, 
     stored = tuned.load_tuned("power_wheelchair", "real")["controllers"]
     tuned.load_tuned.cache_clear()
     assert stored == {"pid": {"kp": 20.0}, "lsm": {"gamma": 4.0}}
+
+
+def test_tuning_objective_scores_the_worst_of_its_straight_lines():
+    from wheelchair_gym.evaluation.servo_checks import StraightLine
+    from wheelchair_gym.evaluation.tuning import line_frictions, objective
+
+    metrics = [{"rmse_pos": 0.01, "tv_torque": 100.0, "success": 1.0}]
+    quiet = StraightLine(yaw_rate_std=0.01, torque_std=3.0, energy_wh_per_km=20, rmse_lateral=0)
+    hunting = StraightLine(yaw_rate_std=0.05, torque_std=2.0, energy_wh_per_km=20, rmse_lateral=0)
+    alone = objective(metrics, 0.0, [quiet])
+    both = objective(metrics, 0.0, [quiet, hunting])
+    assert both - alone == pytest.approx(1000.0 * 0.04)  # the worse wobble; the worse ripple stays
+    low, nominal, high = line_frictions()
+    assert low < nominal < high  # the casters' range and its nominal value
+    with pytest.raises(ValueError, match="no straight line"):
+        objective(metrics, 0.0, [])
+
+
+def test_gains_that_lose_the_tuning_line_score_worst_without_running_the_suite(monkeypatch):
+    from wheelchair_gym.evaluation import tuning
+    from wheelchair_gym.evaluation.servo_checks import LineLost
+
+    def lost(*args, **kwargs):
+        raise LineLost("the straight line ended at t = 2.00 s")
+
+    def never(*args, **kwargs):
+        raise AssertionError("the suite ran for gains that cannot hold the line")
+
+    monkeypatch.setattr(tuning, "straight_line", lost)
+    monkeypatch.setattr(tuning, "run_suite", never)
+    value, metrics = tuning.score_trial(None, "pid", {}, None, workers=1)
+    assert (value, metrics) == (tuning.LOST_LINE_SCORE, [])
+
+
+def test_a_warm_start_begins_from_the_stored_gains_within_the_space():
+    from wheelchair_gym.control.tuned import load_tuned
+    from wheelchair_gym.evaluation.tuning import incumbent, load_spaces
+
+    space = load_spaces()["2tsm"]
+    start = incumbent("2tsm", "power_wheelchair", "real", space)
+    stored = load_tuned("power_wheelchair", "real")["study"]["controllers"]["2tsm"]["params"]
+    assert set(start) == set(space)
+    assert start["outer.dead_band"] == 0.0  # not searched before: the plain law
+    assert all(start[k] == v for k, v in stored.items() if k in space)
+    with pytest.raises(ValueError, match="no stored tuning"):
+        incumbent("2tsm", "lab_ddmr", "real", space)

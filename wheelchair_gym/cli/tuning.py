@@ -35,7 +35,7 @@ def cmd_tune(args: argparse.Namespace, console: Console) -> int:
         with console.status(f"tuning {name}: {args.trials} trials on the {args.suite} suite..."):
             result = tune(
                 name, args.trials, Path(args.out), suite=args.suite, seed=args.seed,
-                workers=args.workers or 1,
+                workers=args.workers or 1, warm_start=args.warm_start,
             )  # fmt: skip
         results.append(result)
         console.print(
@@ -46,6 +46,7 @@ def cmd_tune(args: argparse.Namespace, console: Console) -> int:
         command = (
             f"wheelchair-gym tune --controller {','.join(args.controller)} --trials "
             f"{args.trials} --seed {args.seed} --suite {args.suite} --write-defaults"
+            + (" --warm-start" if args.warm_start else "")
         )
         path = write_defaults(results, command)
         console.print(f"wrote the tuned defaults to {path}")
@@ -99,6 +100,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     tun.add_argument("--controller", type=list_arg, required=True, help="e.g. pid,2tsm")
     tun.add_argument("--trials", type=int, default=30, help="finished trials per controller")
+    tun.add_argument(
+        "--warm-start", action="store_true",
+        help="a new study's first trial is the stored tuning's best (every controller alike)",
+    )  # fmt: skip
     tun.add_argument("--seed", type=_seed_arg, default=0, help="the TPE sampler's seed (default 0)")
     tun.add_argument("--suite", default="tune", help="the tuning suite (default: tune)")
     tun.add_argument("--out", default="reports/tune", help="study folder (run again to resume)")

@@ -16,7 +16,11 @@ so that a controller is also tuned to follow a joystick, as a chair's servo must
 ``yaw_rate_std`` and ``torque_std`` are the cruise statistics of a straight line of its own
 (:data:`TUNE_LINE`: 90 kg sitting 5 cm forward, 12 m at 1.2 m/s; not the line the checks
 report), so that a controller is also tuned to hold a line without a limit cycle (0.01 rad/s
-of yaw-rate wobble weighs as 10 mm). The outer
+of yaw-rate wobble weighs as 10 mm). The line is driven at both ends and the middle of the
+casters' swivel-friction range (:func:`line_frictions`) and scored by its worst: gains tuned on
+one chair's casters alone hunted at 0.06-0.07 rad/s on casters at either end of the range,
+leaning on a friction the next chair may not have. Gains that lose a line score :data:`LOST_LINE_SCORE`
+without the suite being run. The outer
 loop's gains are tuned with the inner loop's. 2TSM is searched within its design rule (thesis
 3.17): ``alpha`` and the convergence time ``t_conv`` from ``x0 = DESIGN_X0`` give ``gamma1``
 and ``gamma2``.
@@ -40,7 +44,12 @@ from wheelchair_gym.control.design import design_2tsm
 from wheelchair_gym.control.tuned import TUNED_DIR, tuned_file
 from wheelchair_gym.evaluation.policies import PolicySpec
 from wheelchair_gym.evaluation.runner import run_suite
-from wheelchair_gym.evaluation.servo_checks import StraightLine, straight_line, velocity_step
+from wheelchair_gym.evaluation.servo_checks import (
+    LineLost,
+    StraightLine,
+    straight_line,
+    velocity_step,
+)
 from wheelchair_gym.evaluation.statistics import iqm
 from wheelchair_gym.evaluation.suites import Suite, load_suite
 from wheelchair_gym.io import write_json_atomic, write_text_atomic
@@ -62,19 +71,27 @@ TUNE_LINE = {
 """The tuning's straight line (apart from the one :mod:`servo_checks` reports)."""
 YAW_WEIGHT = 1000.0
 TORQUE_STD_WEIGHT = 2.0
+LOST_LINE_SCORE = 1000.0
+"""``J`` of gains that lose a tuning line (or tip on it): worse than any trial that holds the
+lines (the stored studies' best score 80-160), given without running the suite."""
 STUDY = "tune"
 
 
-def objective(metrics: list[dict[str, float]], step_error: float, line: StraightLine) -> float:
-    """``J`` of the module docstring over the episodes' metrics, the step's error and the line's
-    statistics."""
+def objective(
+    metrics: list[dict[str, float]], step_error: float, lines: list[StraightLine]
+) -> float:
+    """``J`` of the module docstring over the episodes' metrics, the step's error and the
+    worst of the lines' statistics."""
     if not metrics:
         raise ValueError("no episodes to score; the tuning suite is empty")
     rmse = iqm(np.array([m["rmse_pos"] for m in metrics]) * 1000.0)
     tv = iqm(np.array([m["tv_torque"] for m in metrics]))
     success = float(np.mean([m["success"] for m in metrics]))
     penalty = FAILURE_WEIGHT * (1.0 - success) + STEP_WEIGHT * step_error
-    penalty += YAW_WEIGHT * line.yaw_rate_std + TORQUE_STD_WEIGHT * line.torque_std
+    if not lines:
+        raise ValueError("no straight line to score")
+    penalty += YAW_WEIGHT * max(line.yaw_rate_std for line in lines)
+    penalty += TORQUE_STD_WEIGHT * max(line.torque_std for line in lines)
     return float(rmse + TV_WEIGHT * tv + penalty)
 
 
@@ -168,9 +185,20 @@ def _open_study(folder: Path, seed: int):
 def score_trial(
     suite: Suite, controller: str, gains: dict, folder: Path, workers: int
 ) -> tuple[float, list[dict]]:
-    """Run ``controller`` with ``gains`` on every scenario and seed of ``suite``, the tuning
-    step (:data:`TUNE_STEP`) and line (:data:`TUNE_LINE`); the objective and the episodes'
-    metrics."""
+    """Run ``controller`` with ``gains`` on the tuning lines (:data:`TUNE_LINE` at
+    :func:`line_frictions`), the tuning step (:data:`TUNE_STEP`) and every scenario and seed of
+    ``suite``; the objective and the episodes' metrics. Gains that lose a line score
+    :data:`LOST_LINE_SCORE` with no episodes, the suite not run (the lines are the cheap part)."""
+    try:
+        lines = [
+            straight_line(
+                controller, controller_gains=gains, real_plant={"caster_friction": f}, **TUNE_LINE
+            )
+            for f in line_frictions()
+        ]
+    except LineLost:
+        return LOST_LINE_SCORE, []
+    step = velocity_step(controller, controller_gains=gains, **TUNE_STEP)
     policy = PolicySpec(
         controller,
         "controller",
@@ -179,9 +207,15 @@ def score_trial(
     )
     results = run_suite(suite, [policy], folder, workers=workers, progress=False)
     metrics = [r.metrics for r in results]
-    step = velocity_step(controller, controller_gains=gains, **TUNE_STEP)
-    line = straight_line(controller, controller_gains=gains, **TUNE_LINE)
-    return objective(metrics, step.settled_error, line), metrics
+    return objective(metrics, step.settled_error, lines), metrics
+
+
+def line_frictions() -> tuple[float, float, float]:
+    """N m: the power chair's casters' swivel friction at the low end, the nominal value and
+    the high end of its per-episode range (docs/robots.md §6), where the tuning line is run."""
+    real = get_robot("power_wheelchair").real
+    low, high = real.spread["caster_friction"]
+    return low, real.caster_friction, high
 
 
 def tune(
@@ -193,9 +227,11 @@ def tune(
     seed: int = 0,
     workers: int = 1,
     spaces: Path = SPACES,
+    warm_start: bool = False,
 ) -> TuneResult:
     """Run (or resume) ``controller``'s study to ``trials`` finished trials; write and return
-    its best."""
+    its best. With ``warm_start`` a new study's first trial is the stored tuning's best
+    (:func:`incumbent`), the same start for every controller."""
     import optuna
 
     if not isinstance(trials, int) or trials < 1:
@@ -210,6 +246,8 @@ def tune(
     robot, plant = _plant_of(tune_suite)
     folder = Path(out) / controller
     study = _open_study(folder, seed)
+    if warm_start and not study.trials:
+        study.enqueue_trial(incumbent(controller, robot, plant, space))
     done = optuna.trial.TrialState.COMPLETE
     while len(study.get_trials(states=(done,))) < trials:
         trial = study.ask(space)
@@ -238,6 +276,25 @@ def tune(
     )
     write_json_atomic(folder / "best.json", result.to_dict())
     return result
+
+
+def incumbent(controller: str, robot: str, plant: str, space: dict) -> dict:
+    """The stored tuning's best parameters of ``controller`` within ``space``: a parameter the
+    stored study did not search takes its lower bound (``outer.dead_band`` 0: the plain law),
+    each value clipped into its range. A ValueError when nothing is stored for it."""
+    from wheelchair_gym.control.tuned import load_tuned
+
+    stored = load_tuned(robot, plant)["study"].get("controllers", {}).get(controller)
+    if stored is None:
+        raise ValueError(
+            f"no stored tuning of {controller} on {robot}/{plant} to start from; run without "
+            "--warm-start"
+        )
+    params = stored["params"]
+    return {
+        name: min(max(float(params.get(name, dist.low)), dist.low), dist.high)
+        for name, dist in space.items()
+    }
 
 
 def switching_caps(controller: str, suite: Suite) -> list[float] | None:
