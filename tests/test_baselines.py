@@ -218,13 +218,35 @@ def test_tuning_objective_scores_the_worst_of_its_straight_lines():
     metrics = [{"rmse_pos": 0.01, "tv_torque": 100.0, "success": 1.0}]
     quiet = StraightLine(yaw_rate_std=0.01, torque_std=3.0, energy_wh_per_km=20, rmse_lateral=0)
     hunting = StraightLine(yaw_rate_std=0.05, torque_std=2.0, energy_wh_per_km=20, rmse_lateral=0)
-    alone = objective(metrics, 0.0, [quiet])
-    both = objective(metrics, 0.0, [quiet, hunting])
-    assert both - alone == pytest.approx(1000.0 * 0.04)  # the worse wobble; the worse ripple stays
+    step = _step(share_1s=0.9, share_2s=1.0)
+    alone = objective(metrics, step, [quiet])
+    both = objective(metrics, step, [quiet, hunting])
+    # the worse wobble (0.04 rad/s more), and its miss of the 0.02 rad/s target (1.5 of it)
+    assert both - alone == pytest.approx(1000.0 * 0.04 + 100.0 * 1.5)
     low, nominal, high = line_frictions()
     assert low < nominal < high  # the casters' range and its nominal value
     with pytest.raises(ValueError, match="no straight line"):
-        objective(metrics, 0.0, [])
+        objective(metrics, step, [])
+
+
+def _step(share_1s: float, share_2s: float):
+    """A velocity step whose yaw rate is ``share_1s`` of the command at 1 s, ``share_2s`` at
+    2 s (and the speed exact)."""
+    from wheelchair_gym.evaluation.servo_checks import VelocityStep
+
+    t = np.arange(0.0, 3.01, 0.01)
+    share = np.where(t < 1.5, share_1s, share_2s)
+    return VelocityStep(command=(0.5, 0.75), t=t, v=np.full_like(t, 0.5), w=0.75 * share)
+
+
+def test_servo_shortfalls_are_zero_on_target_and_grow_with_the_miss():
+    from wheelchair_gym.evaluation.servo_checks import StraightLine
+
+    assert _step(0.8, 1.1).shortfall() == pytest.approx(0.0)
+    assert _step(0.4, 1.0).shortfall() == pytest.approx(0.5)  # half of the 80 % at 1 s
+    assert _step(0.9, 0.7).shortfall() == pytest.approx(2.0)  # 30 % off at 2 s: twice the 10 %
+    line = StraightLine(yaw_rate_std=0.02, torque_std=10.0, energy_wh_per_km=20, rmse_lateral=0)
+    assert line.shortfall() == pytest.approx(1.0)  # torque std twice its 5 N m, the rest met
 
 
 def test_gains_that_lose_the_tuning_line_score_worst_without_running_the_suite(monkeypatch):

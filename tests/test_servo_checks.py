@@ -1,10 +1,10 @@
 """The servo checks on the real chair with the tuned baselines (docs/baselines.md §1, §5).
 
 The thresholds are the measured results with a margin, beside the targets they are held to.
-On the straight line none of the three holds the yaw-rate target (<= 0.02 rad/s; 2TSM 0.024,
-LSM-BL 0.026, PID 0.035 measured, docs/baselines.md §5 says why), but none hunts as the thesis
-law does (0.10 rad/s); every tuned controller stays within the energy target (<= 25 Wh/km) and
-none within the torque-ripple target (<= 5 N m; 6.2-8.1 measured). On the step 2TSM meets both
+On the straight line none of the three holds the yaw-rate target (<= 0.02 rad/s; 2TSM 0.027,
+LSM-BL 0.032, PID 0.047 measured over the cruise, docs/baselines.md §5 says why), but none hunts
+as the thesis law does (0.10 rad/s); every tuned controller stays within the energy target
+(<= 25 Wh/km) and none within the torque-ripple target (<= 5 N m; 6.5-7.6 measured). On the step 2TSM meets both
 targets; PID reaches the yaw rate by 1 s but overshoots it by 11-15 % at 2 s (target 10 %)."""
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ import pytest
 from wheelchair_gym.evaluation.servo_checks import straight_line, velocity_step
 
 LINE_LIMITS = {  # controller: (yaw-rate std rad/s, torque std N m)
-    "lsm-bl": (0.03, 7.0),
-    "pid": (0.04, 7.5),
-    "2tsm": (0.03, 9.0),
+    "lsm-bl": (0.035, 7.0),
+    "pid": (0.05, 8.0),
+    "2tsm": (0.03, 8.0),
 }
 
 

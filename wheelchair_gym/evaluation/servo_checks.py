@@ -4,9 +4,11 @@ step in velocity mode.
 
 - **Straight line**: the power chair, 75 kg centred user, on a 14 m line at 1 m/s (the real
   plant, nominal draws, dry floor 0.8), the controller as the env's base controller with a zero
-  residual. Over ``t > 4 s`` of cruise: the true yaw rate's std (rad/s), the delivered wheel
-  torques' std (N m, mean of the two wheels), and the mechanical energy per km (Wh/km: the
-  positive wheel power ``max(tau phi', 0)`` integrated, over the distance driven).
+  residual. Over the cruise (``t > 4 s`` while the reference holds its cruise speed, so neither
+  the stop ramp's braking nor the standstill after it): the true yaw rate's std (rad/s) and the
+  delivered wheel torques' std (N m, mean of the two wheels); over the whole run, the
+  mechanical energy per km (Wh/km: the wheel power ``|tau phi'|`` integrated, over the distance
+  driven; docs/baselines.md §1).
 - **Velocity step**: ``action_mode="velocity"``, the action ``[0.3, 0.5]`` from rest (about
   0.5 m/s and 0.75 rad/s after the command filter); the true yaw rate at 1 s and 2 s as a share of
   the commanded one.
@@ -33,9 +35,19 @@ STRAIGHT_LINE = {
 """The straight-line scenario (the env id is the power chair's)."""
 CRUISE_FROM = 4.0
 """s; the straight line's statistics are taken after the start ramp and its transient."""
+CRUISE_SHARE = 0.99
+"""The cruise ends where the reference's speed falls below this share of its peak (the stop
+ramp begins)."""
 STEP_ACTION = (0.3, 0.5)
 """The velocity step's action: a fraction of the chair's envelope speeds."""
 WHEELCHAIR = "wheelchair_gym/WheelchairTrack-v0"
+LINE_TARGETS = {"yaw_rate_std": 0.02, "torque_std": 5.0, "energy_wh_per_km": 25.0}
+"""A chair that holds a line without a limit cycle stays at or below these (docs/baselines.md
+§1): rad/s, N m, Wh/km."""
+STEP_AT_1S = 0.8
+"""A joystick servo reaches this share of the commanded yaw rate at 1 s ..."""
+STEP_AT_2S = 0.1
+"""... and is within this share of it at 2 s (docs/baselines.md §1)."""
 
 
 class LineLost(ValueError):
@@ -51,6 +63,13 @@ class StraightLine:
     torque_std: float
     energy_wh_per_km: float
     rmse_lateral: float
+
+    def shortfall(self) -> float:
+        """How far the line misses :data:`LINE_TARGETS`: the sum over the three statistics of
+        ``max(value / target - 1, 0)`` (0 when every target is met)."""
+        return float(
+            sum(max(getattr(self, name) / limit - 1.0, 0.0) for name, limit in LINE_TARGETS.items())
+        )
 
 
 @dataclass(frozen=True)
@@ -75,6 +94,13 @@ class VelocityStep:
     def share_2s(self) -> float:
         """The yaw rate at 2 s over the commanded one."""
         return self._at(self.w, 2.0) / self.command[1]
+
+    def shortfall(self) -> float:
+        """How far the step misses its targets: ``max(1 - share_1s / 0.8, 0)`` plus
+        ``max(|share_2s - 1| / 0.1 - 1, 0)`` (:data:`STEP_AT_1S`, :data:`STEP_AT_2S`; 0 when
+        both are met)."""
+        late = abs(self.share_2s - 1.0) / STEP_AT_2S - 1.0
+        return float(max(1.0 - self.share_1s / STEP_AT_1S, 0.0) + max(late, 0.0))
 
     @property
     def settled_error(self) -> float:
@@ -113,7 +139,7 @@ def straight_line(
     finally:
         env.close()
     steps = episode.steps
-    cruise = steps["t"] > CRUISE_FROM
+    cruise = (steps["t"] > CRUISE_FROM) & _at_cruise_speed(steps["reference_pose"])
     if not cruise.any():
         raise LineLost(
             f"{controller}: the straight line ended at t = {steps['t'][-1]:.2f} s (the chair "
@@ -131,6 +157,13 @@ def straight_line(
         energy_wh_per_km=energy_wh / max(distance, 1e-9) * 1000.0,
         rmse_lateral=float(np.sqrt(np.mean(np.square(lateral)))),
     )
+
+
+def _at_cruise_speed(reference_pose: np.ndarray) -> np.ndarray:
+    """Per step: whether the reference moves at :data:`CRUISE_SHARE` of its peak speed or more
+    (its distance per step against the largest)."""
+    travel = np.hypot(*np.diff(reference_pose[:, :2], axis=0, prepend=reference_pose[:1, :2]).T)
+    return travel >= CRUISE_SHARE * travel.max()
 
 
 def velocity_step(

@@ -7,9 +7,13 @@ The objective, lower is better::
 
     J = IQM(rmse_pos, mm) + 0.05 IQM(tv_torque, N m/s) + 100 (1 - success rate)
         + 100 step_error + 1000 yaw_rate_std (rad/s) + 2 torque_std (N m)
+        + 100 (line shortfall + step shortfall)
 
 (1 mm of tracking error weighs as much as 20 N m/s of torque total variation: the chattering
-that a wheelchair user feels; a failed episode as 100 mm). ``step_error`` is the servo's
+that a wheelchair user feels; a failed episode as 100 mm). The shortfalls are how far the line
+and the step miss the servo checks' targets (:meth:`StraightLine.shortfall`,
+:meth:`VelocityStep.shortfall`: 0 when met; a target missed by its own size weighs as a failed
+episode), so that the search is pulled to gains that pass the checks. ``step_error`` is the servo's
 :attr:`~wheelchair_gym.evaluation.servo_checks.VelocityStep.settled_error` on a velocity step
 of its own (:data:`TUNE_STEP`: a 90 kg user, ``[0.4, -0.4]``; not the step the checks report),
 so that a controller is also tuned to follow a joystick, as a chair's servo must;
@@ -19,11 +23,10 @@ report), so that a controller is also tuned to hold a line without a limit cycle
 of yaw-rate wobble weighs as 10 mm). The line is driven at both ends and the middle of the
 casters' swivel-friction range (:func:`line_frictions`) and scored by its worst: gains tuned on
 one chair's casters alone hunted at 0.06-0.07 rad/s on casters at either end of the range,
-leaning on a friction the next chair may not have. Gains that lose a line score :data:`LOST_LINE_SCORE`
-without the suite being run. The outer
-loop's gains are tuned with the inner loop's. 2TSM is searched within its design rule (thesis
-3.17): ``alpha`` and the convergence time ``t_conv`` from ``x0 = DESIGN_X0`` give ``gamma1``
-and ``gamma2``.
+leaning on a friction the next chair may not have. Gains that lose a line score
+:data:`LOST_LINE_SCORE` without the suite being run. The outer loop's gains are tuned with the
+inner loop's. 2TSM is searched within its design rule (thesis 3.17): ``alpha`` and the
+convergence time ``t_conv`` from ``x0 = DESIGN_X0`` give ``gamma1`` and ``gamma2``.
 
 A study lives in ``OUT/<controller>/study.db`` and each trial's episodes under
 ``OUT/<controller>/trials/<number>/``, so a study started again runs only the trials still
@@ -34,7 +37,7 @@ every tuned controller as the plant's defaults (``control/tuned/<robot>-<plant>.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +50,7 @@ from wheelchair_gym.evaluation.runner import run_suite
 from wheelchair_gym.evaluation.servo_checks import (
     LineLost,
     StraightLine,
+    VelocityStep,
     straight_line,
     velocity_step,
 )
@@ -71,6 +75,7 @@ TUNE_LINE = {
 """The tuning's straight line (apart from the one :mod:`servo_checks` reports)."""
 YAW_WEIGHT = 1000.0
 TORQUE_STD_WEIGHT = 2.0
+SHORTFALL_WEIGHT = 100.0
 LOST_LINE_SCORE = 1000.0
 """``J`` of gains that lose a tuning line (or tip on it): worse than any trial that holds the
 lines (the stored studies' best score 80-160), given without running the suite."""
@@ -78,20 +83,23 @@ STUDY = "tune"
 
 
 def objective(
-    metrics: list[dict[str, float]], step_error: float, lines: list[StraightLine]
+    metrics: list[dict[str, float]], step: VelocityStep, lines: list[StraightLine]
 ) -> float:
-    """``J`` of the module docstring over the episodes' metrics, the step's error and the
-    worst of the lines' statistics."""
+    """``J`` of the module docstring over the episodes' metrics, the step and the worst of the
+    lines' statistics (each statistic's worst)."""
     if not metrics:
         raise ValueError("no episodes to score; the tuning suite is empty")
     rmse = iqm(np.array([m["rmse_pos"] for m in metrics]) * 1000.0)
     tv = iqm(np.array([m["tv_torque"] for m in metrics]))
     success = float(np.mean([m["success"] for m in metrics]))
-    penalty = FAILURE_WEIGHT * (1.0 - success) + STEP_WEIGHT * step_error
+    penalty = FAILURE_WEIGHT * (1.0 - success) + STEP_WEIGHT * step.settled_error
     if not lines:
         raise ValueError("no straight line to score")
-    penalty += YAW_WEIGHT * max(line.yaw_rate_std for line in lines)
-    penalty += TORQUE_STD_WEIGHT * max(line.torque_std for line in lines)
+    worst = StraightLine(
+        *(max(getattr(line, f.name) for line in lines) for f in fields(StraightLine))
+    )
+    penalty += YAW_WEIGHT * worst.yaw_rate_std + TORQUE_STD_WEIGHT * worst.torque_std
+    penalty += SHORTFALL_WEIGHT * (worst.shortfall() + step.shortfall())
     return float(rmse + TV_WEIGHT * tv + penalty)
 
 
@@ -207,7 +215,7 @@ def score_trial(
     )
     results = run_suite(suite, [policy], folder, workers=workers, progress=False)
     metrics = [r.metrics for r in results]
-    return objective(metrics, step.settled_error, lines), metrics
+    return objective(metrics, step, lines), metrics
 
 
 def line_frictions() -> tuple[float, float, float]:
@@ -359,7 +367,8 @@ def write_defaults(results: list[TuneResult], command: str) -> Path:
         "seed": first.seed,
         "objective": (
             "IQM rmse_pos (mm) + 0.05 IQM tv_torque (N m/s) + 100 (1 - success) + 100 step_error"
-            " + 1000 yaw_rate_std (rad/s) + 2 torque_std (N m)"
+            " + 1000 yaw_rate_std (rad/s) + 2 torque_std (N m) + 100 (line shortfall + step"
+            " shortfall); the line the worst of three at the casters' friction range"
         ),
         "command": command,
         "controllers": studies,
