@@ -29,9 +29,11 @@ from wheelchair_gym.training.trainer import _policy_kwargs
 REPO = Path(__file__).resolve().parents[1]
 AGENTS = ("ppo_real", "residual_ppo_real", "residual_ppo_stack_real", "residual_sac_real")
 IDEAL_CONFIGS = ("ppo", "residual_ppo", "residual_ppo_velocity", "sac")
-CONFIGS = (*AGENTS, *IDEAL_CONFIGS)
-"""The shipped configs: one per shipped (real-plant) agent, and the ideal-plant ones of the
-first release's agents (kept in training/agents_ideal, not in the package)."""
+UNPUBLISHED_CONFIGS = ("residual_recurrent_ppo_real",)
+CONFIGS = (*AGENTS, *IDEAL_CONFIGS, *UNPUBLISHED_CONFIGS)
+"""The shipped configs: one per shipped (real-plant) agent, the ideal-plant ones of the first
+release's agents (kept in training/agents_ideal, not in the package), and recipes with no
+published agent yet."""
 
 
 @pytest.fixture(scope="module")

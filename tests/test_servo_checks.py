@@ -4,8 +4,9 @@ The thresholds are the measured results with a margin, beside the targets they a
 On the straight line none of the three holds the yaw-rate target (<= 0.02 rad/s; 2TSM 0.027,
 LSM-BL 0.032, PID 0.047 measured over the cruise, docs/baselines.md §5 says why), but none hunts
 as the thesis law does (0.10 rad/s); every tuned controller stays within the energy target
-(<= 25 Wh/km) and none within the torque-ripple target (<= 5 N m; 6.5-7.6 measured). On the step 2TSM meets both
-targets; PID reaches the yaw rate by 1 s but overshoots it by 11-15 % at 2 s (target 10 %)."""
+(<= 25 Wh/km) and none within the torque-ripple target (<= 5 N m; 6.5-7.6 measured). On the
+step 2TSM meets both targets; PID reaches the yaw rate by 1 s but overshoots it by 11-15 % at
+2 s (target 10 %)."""
 
 from __future__ import annotations
 

@@ -23,7 +23,9 @@ from wheelchair_gym.envs.config import POLICY_KEYS
 from wheelchair_gym.evaluation.rollout import zero_action
 from wheelchair_gym.io import check_name
 
-SB3_ALGORITHMS = ("PPO", "SAC", "TD3", "A2C", "DDPG")
+SB3_ALGORITHMS = ("PPO", "SAC", "TD3", "A2C", "DDPG", "RecurrentPPO")
+CONTRIB_ALGORITHMS = ("RecurrentPPO",)
+"""The algorithms of ``sb3_contrib`` (the rest are ``stable_baselines3``'s)."""
 RL_EXTRA = 'pip install "wheelchair-gym[rl]"'
 RL_MODULES = ("stable_baselines3", "sb3_contrib", "torch")
 """The top-level modules of the ``rl`` extra."""
@@ -51,6 +53,41 @@ def import_sb3(what: str):
             raise
         raise needs_rl(what, exc) from None
     return stable_baselines3
+
+
+def sb3_algorithm(name: str, what: str):
+    """The class of the SB3 algorithm ``name`` (one of :data:`SB3_ALGORITHMS`), from
+    ``stable_baselines3`` or, for :data:`CONTRIB_ALGORITHMS`, ``sb3_contrib``; a ValueError
+    naming the extra that installs it."""
+    if name not in SB3_ALGORITHMS:
+        raise ValueError(f"{what}: unknown algorithm {name!r}; expected one of {SB3_ALGORITHMS}")
+    module = import_sb3(what)
+    if name in CONTRIB_ALGORITHMS:
+        try:
+            import sb3_contrib as module
+        except ImportError as exc:
+            if not is_rl_missing(exc):
+                raise
+            raise needs_rl(what, exc) from None
+    return getattr(module, name)
+
+
+def episode_actor(model, normalize: Callable[[np.ndarray], np.ndarray] | None = None):
+    """One episode's deterministic ``observation -> action`` of the SB3 ``model`` (its
+    observations scaled by ``normalize`` first). A recurrent model's LSTM state is carried from
+    step to step from a fresh start, so a new actor is needed for every episode; for the other
+    models the state is None throughout."""
+    state, start = None, np.ones((1,), dtype=bool)
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        nonlocal state, start
+        if normalize is not None:
+            obs = normalize(obs)
+        action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
+        start = np.zeros((1,), dtype=bool)
+        return action
+
+    return act
 
 
 @dataclass(frozen=True)
@@ -214,12 +251,10 @@ def _load_normalizer(path: Path, env):
 
 def _load_sb3(spec: PolicySpec, env) -> Callable[[np.ndarray], np.ndarray]:
     path = Path(spec.target)
-    sb3 = import_sb3(f"policy {path}")
     algo = _sb3_metadata(path).get("algorithm", "PPO")
-    if algo not in SB3_ALGORITHMS:
-        raise ValueError(f"{path}: unknown algorithm {algo!r}; expected one of {SB3_ALGORITHMS}")
+    cls = sb3_algorithm(algo, f"policy {path}")
     try:
-        model = getattr(sb3, algo).load(path, device="cpu")
+        model = cls.load(path, device="cpu")
     except Exception as exc:  # a corrupt zip raises many kinds
         raise ValueError(
             f"{path}: cannot load a {algo} model ({type(exc).__name__}: {exc})"
@@ -232,18 +267,12 @@ def _load_sb3(spec: PolicySpec, env) -> Callable[[np.ndarray], np.ndarray]:
         env.action_space,
     )
     normalizer = _load_normalizer(path, env)
-
-    def act(obs: np.ndarray) -> np.ndarray:
-        if normalizer is not None:
-            obs = normalizer.normalize_obs(obs)
-        action, _ = model.predict(obs, deterministic=True)
-        return action
-
-    return act
+    return episode_actor(model, None if normalizer is None else normalizer.normalize_obs)
 
 
 def make_actor(spec: PolicySpec, env) -> Callable[[np.ndarray], np.ndarray]:
-    """observation -> action for ``env``; checks that the policy fits the env's spaces."""
+    """One episode's observation -> action for ``env`` (a recurrent agent's state starts
+    fresh); checks that the policy fits the env's spaces."""
     if spec.kind == "controller":
         return zero_action(env)
     if spec.kind == "sb3":

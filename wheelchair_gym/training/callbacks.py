@@ -16,6 +16,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
+from wheelchair_gym.evaluation.policies import episode_actor
 from wheelchair_gym.evaluation.runner import record_episode
 from wheelchair_gym.io import write_json_atomic
 from wheelchair_gym.training.checkpoints import save_agent, save_checkpoint
@@ -109,16 +110,18 @@ class EvalCallback(_Periodic):
         if self.num_timesteps == 0:
             self._fire()  # the untrained policy: for a residual agent, the base controller
 
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        """The deterministic action of the current policy for one raw observation."""
-        action, _ = self.model.predict(self.normalizer.normalize_obs(obs), deterministic=True)
-        return action
-
     def evaluate(self) -> dict[str, float]:
         """Run one episode per seed; mean metrics plus ``tipped``, ``path_lost`` and ``success``
         shares."""
         self.last_results = [
-            record_episode(self.env, self.act, seed, "training", "eval")[0] for seed in self.seeds
+            record_episode(
+                self.env,
+                episode_actor(self.model, self.normalizer.normalize_obs),
+                seed,
+                "training",
+                "eval",
+            )[0]
+            for seed in self.seeds
         ]
         metrics = [r.metrics for r in self.last_results]
         summary = {k: float(np.mean([m[k] for m in metrics])) for k in EVAL_METRICS}

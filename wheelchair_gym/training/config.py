@@ -3,14 +3,14 @@
 
 A config file::
 
-    algorithm: PPO                    # PPO | SAC
+    algorithm: PPO                    # PPO | SAC | RecurrentPPO (sb3-contrib)
     env_id: wheelchair_gym/WheelchairTrackResidual-v0
     env_kwargs: {backend: analytic, residual_fraction: 0.25}
     n_envs: 16                        # robots stepped together (analytic: one batched call)
     normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}   # VecNormalize kwargs
     seeds: [0, 1, 2]                  # the seeds this agent is trained with (first = default)
     total_timesteps: 300000
-    policy: MlpPolicy
+    policy: MlpPolicy                 # MlpLstmPolicy for RecurrentPPO (the default)
     policy_kwargs: {net_arch: [64, 64], log_std_init: -3.0, activation_fn: tanh}
     zero_init_action: true            # zero the last policy layer: the mean action starts at 0
     hyperparameters: {learning_rate: 3.0e-4, n_steps: 256, ...}   # the algorithm's kwargs
@@ -33,9 +33,12 @@ import yaml
 
 from wheelchair_gym.envs import ENV_IDS
 from wheelchair_gym.envs.config import env_config, registered_kwargs
+from wheelchair_gym.evaluation.policies import sb3_algorithm
 from wheelchair_gym.validation import integer, positive_int
 
-ALGORITHMS = ("PPO", "SAC")
+ALGORITHMS = ("PPO", "SAC", "RecurrentPPO")
+POLICIES = {"PPO": "MlpPolicy", "SAC": "MlpPolicy", "RecurrentPPO": "MlpLstmPolicy"}
+"""The one policy class each algorithm takes for the flat observation vector."""
 CONFIG_KEYS = {
     "algorithm",
     "env_id",
@@ -161,9 +164,8 @@ def _check_env_kwargs(name: str, env_id: str, kwargs: dict) -> None:
 
 
 def _check_hyperparameters(algorithm: str, params: dict) -> None:
-    import stable_baselines3 as sb3
-
-    accepted = set(inspect.signature(getattr(sb3, algorithm).__init__).parameters) - {"self"}
+    cls = sb3_algorithm(algorithm, f"algorithm {algorithm}")
+    accepted = set(inspect.signature(cls.__init__).parameters) - {"self"}
     accepted -= set(RESERVED_HYPERPARAMETERS) | {"policy_kwargs"}
     unknown = sorted(set(params) - accepted)
     if unknown:
@@ -220,9 +222,12 @@ def _parse(data: object, source: str) -> TrainConfig:
     zero_init = data.get("zero_init_action", False)
     if not isinstance(zero_init, bool):
         raise ValueError(f"zero_init_action must be true or false, got {zero_init!r}")
-    policy = data.get("policy", "MlpPolicy")
-    if policy != "MlpPolicy":
-        raise ValueError(f"policy={policy!r} is not allowed; the observations need 'MlpPolicy'")
+    policy = data.get("policy", POLICIES[algorithm])
+    if policy != POLICIES[algorithm]:
+        raise ValueError(
+            f"policy={policy!r} is not allowed; {algorithm} on the flat observations needs "
+            f"{POLICIES[algorithm]!r}"
+        )
     return TrainConfig(
         algorithm=algorithm,
         env_id=env_id,

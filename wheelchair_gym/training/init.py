@@ -2,21 +2,22 @@
 
 :func:`zero_init_action` zeroes the weights and bias of the layer that outputs the mean action,
 so the deterministic action is exactly 0 for every observation; exploration starts at the
-policy's ``log_std_init`` (PPO: the state-independent log-std parameter; SAC: the bias of its
-state-dependent log-std layer, whose weights are zeroed too).
+policy's ``log_std_init`` (PPO and RecurrentPPO: the state-independent log-std parameter; SAC:
+the bias of its state-dependent log-std layer, whose weights are zeroed too).
 """
 
 from __future__ import annotations
 
 import torch
-from stable_baselines3 import PPO, SAC
+from stable_baselines3 import SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 
 
 def zero_init_action(model: BaseAlgorithm) -> None:
-    """Make ``model``'s mean action 0 everywhere (PPO or SAC without gSDE)."""
+    """Make ``model``'s mean action 0 everywhere (PPO, RecurrentPPO, or SAC without gSDE)."""
     with torch.no_grad():
-        if isinstance(model, PPO):
+        if isinstance(model, OnPolicyAlgorithm):
             layer = model.policy.action_net
         elif isinstance(model, SAC) and not model.policy.actor.use_sde:
             actor = model.policy.actor
@@ -25,7 +26,8 @@ def zero_init_action(model: BaseAlgorithm) -> None:
             actor.log_std.bias.fill_(actor.log_std_init)
         else:
             raise ValueError(
-                f"zero_init_action supports PPO and SAC without gSDE, not {type(model).__name__}"
+                "zero_init_action supports the on-policy algorithms and SAC without gSDE, not "
+                f"{type(model).__name__}"
             )
         layer.weight.zero_()
         layer.bias.zero_()

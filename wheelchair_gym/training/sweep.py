@@ -194,9 +194,10 @@ def _extremes(dist) -> list[tuple[str, Any]]:
 
 def _defaults(config: TrainConfig) -> dict[str, Any]:
     """The algorithm's hyperparameters and their defaults (its constructor's signature)."""
-    import stable_baselines3 as sb3
+    from wheelchair_gym.evaluation.policies import sb3_algorithm
 
-    parameters = inspect.signature(getattr(sb3, config.algorithm)).parameters
+    cls = sb3_algorithm(config.algorithm, f"algorithm {config.algorithm}")
+    parameters = inspect.signature(cls).parameters
     return {name: p.default for name, p in parameters.items()}
 
 

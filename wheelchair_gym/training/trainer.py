@@ -31,7 +31,6 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import stable_baselines3 as sb3
 import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
@@ -39,6 +38,7 @@ from stable_baselines3.common.type_aliases import TrainFrequencyUnit
 from stable_baselines3.common.vec_env import VecNormalize
 
 from wheelchair_gym.envs.config import make_config
+from wheelchair_gym.evaluation.policies import sb3_algorithm
 from wheelchair_gym.io import folder_lock, write_json_atomic
 from wheelchair_gym.training.callbacks import CheckpointCallback, EvalCallback
 from wheelchair_gym.training.checkpoints import latest_checkpoint, load_checkpoint, save_agent
@@ -197,7 +197,7 @@ def make_model(cfg: TrainConfig, seed: int, out: Path):
     if found is None:
         _check_no_agent(out)
     venv = make_vec_env(cfg.env_id, cfg.n_envs, cfg.env_kwargs, seed)
-    algo = getattr(sb3, cfg.algorithm)
+    algo = sb3_algorithm(cfg.algorithm, f"training {cfg.algorithm}")
     if found is not None:
         folder, state = found
         try:
