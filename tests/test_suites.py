@@ -172,3 +172,28 @@ def test_unknown_suite_name_lists_the_shipped_ones():
 def test_scenario_errors_name_the_scenario():
     with pytest.raises(ValueError, match=r"scenarios\[1\] \(chair-heavy\)"):
         parse_suite(GOOD.replace("mass: 100.0", "mass: -1.0"), "inline")
+
+
+def _path(task) -> tuple:
+    """A reference as (family, its kwargs), hashable for comparison."""
+    return task.trajectory, repr(sorted(task.trajectory_kwargs.items()))
+
+
+def test_generalisation_suite_holds_out_every_training_path_and_every_other_suites_seeds():
+    from wheelchair_gym.envs.config import env_config
+    from wheelchair_gym.training.config import config_names, load_config
+
+    held_out = load_suite("generalisation")
+    assert all(sc.config.plant.plant == "real" for sc in held_out.scenarios)
+    families = {sc.config.task.trajectory for sc in held_out.scenarios}
+    assert len(families) >= 5  # more than one reference family
+    paths = {_path(sc.config.task) for sc in held_out.scenarios}
+    for name in config_names():
+        cfg = load_config(name)
+        for kwargs in (cfg.train_env_kwargs, cfg.eval_env_kwargs):
+            assert _path(env_config(cfg.env_id, **kwargs).task) not in paths, name
+    seeds = {s for sc in held_out.scenarios for s in sc.seeds}
+    for other in set(suite_names()) - {"generalisation"}:
+        suite = load_suite(other)
+        assert not paths & {_path(sc.config.task) for sc in suite.scenarios}, other
+        assert not seeds & {s for sc in suite.scenarios for s in sc.seeds}, other
