@@ -327,4 +327,5 @@ def test_servo_reports_a_lost_line_as_its_row_and_runs_the_rest(tmp_path, monkey
     assert lost["yaw_rate_std"] is None and "t = 2.00 s" in lost["line_lost"]
     assert lost["step_w_2s"] == 1.0  # its step still ran
     assert held["controller"] == "pid" and held["torque_std"] == 3.0
+    assert held["line_met"] and held["step_met"] and not lost["line_met"] and lost["step_met"]
     assert "lost" in capsys.readouterr().out

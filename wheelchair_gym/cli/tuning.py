@@ -63,7 +63,7 @@ def cmd_servo(args: argparse.Namespace, console: Console) -> int:
     )
     cols = ("controller", "backend", "yaw_rate_std", "torque_std", "energy_wh_km",
             "lateral_rmse_mm", "step_w_1s", "step_w_2s")  # fmt: skip
-    for col in cols:
+    for col in (*cols, "targets met"):
         table.add_column(col, justify="right")
     rows = []
     gains = "defaults" if args.untuned else None
@@ -75,18 +75,21 @@ def cmd_servo(args: argparse.Namespace, console: Console) -> int:
             try:
                 line = straight_line(name, backend, real_plant, gains)
             except LineLost as lost:  # a row of its own, the other rows still run
-                row |= dict.fromkeys(cols[2:6]) | {"line_lost": str(lost)}
+                row |= dict.fromkeys(cols[2:6]) | {"line_lost": str(lost), "line_met": False}
                 console.print(f"[yellow]{lost}[/yellow]")
             else:
                 row |= {
                     "yaw_rate_std": line.yaw_rate_std, "torque_std": line.torque_std,
                     "energy_wh_km": line.energy_wh_per_km,
                     "lateral_rmse_mm": 1000 * line.rmse_lateral,
+                    "line_met": line.shortfall() == 0.0,
                 }  # fmt: skip
             row |= {"step_w_1s": step.share_1s, "step_w_2s": step.share_2s}
+            row["step_met"] = step.shortfall() == 0.0
             rows.append(row)
             cells = ("lost" if row[c] is None else f"{row[c]:.3f}" for c in cols[2:])
-            table.add_row(name, backend, *cells)
+            met = "/".join(k for k in ("line", "step") if row[f"{k}_met"]) or "none"
+            table.add_row(name, backend, *cells, met)
     console.print(table)
     if args.json:
         write_json_atomic(Path(args.json), rows)
