@@ -140,7 +140,7 @@ def test_caster_friction_feedforward_rejects_bad_parameters(kwargs, match):
 
 
 def test_tuning_rerun_from_its_seed_gives_the_same_best_trial(tmp_path):
-    from wheelchair_gym.evaluation.tuning import tune
+    from wheelchair_gym.evaluation.tuning import incumbent, load_spaces, tune
 
     suite = tmp_path / "tiny.yaml"
     suite.write_text(
@@ -157,6 +157,10 @@ def test_tuning_rerun_from_its_seed_gives_the_same_best_trial(tmp_path):
     assert stored["gains"] == first.gains
     again = tune("lsm-bl", 2, tmp_path / "a", suite=suite, seed=3)  # finished: nothing to run
     assert again.to_dict() == first.to_dict()
+    warm = tune("lsm-bl", 1, tmp_path / "c", suite=suite, seed=3, warm_start=True)
+    space = load_spaces()["lsm-bl"]
+    assert warm.start == incumbent("lsm-bl", "power_wheelchair", "real", space)
+    assert warm.best_params == warm.start  # its one trial is the start
 
 
 def test_switching_scale_multiplies_the_model_part_and_leaves_the_pushes_bound():
@@ -203,12 +207,14 @@ def test_tuned_defaults_written_by_two_studies_keep_each_others_gains(tmp_path, 
     first = {"study": {"controllers": {"pid": {}}}, "controllers": {"pid": {"kp": 20.0}}}
     path.write_text(yaml.safe_dump(first))  # the other process stores its study meanwhile
     result = tuning.TuneResult(
-        "lsm", 0, 1.0, {"gamma": 4.0}, {"gamma": 4.0}, 1, 0, "tune", "power_wheelchair", "real"
-    )
+        "lsm", 0, 1.0, {"gamma": 4.0}, {"gamma": 4.0}, 1, 0, "tune", "power_wheelchair", "real",
+        start={"gamma": 3.0},
+    )  # fmt: skip
     tuning.write_defaults([result], "wheelchair-gym tune --controller lsm")
-    stored = tuned.load_tuned("power_wheelchair", "real")["controllers"]
+    stored = tuned.load_tuned("power_wheelchair", "real")
     tuned.load_tuned.cache_clear()
-    assert stored == {"pid": {"kp": 20.0}, "lsm": {"gamma": 4.0}}
+    assert stored["controllers"] == {"pid": {"kp": 20.0}, "lsm": {"gamma": 4.0}}
+    assert stored["study"]["controllers"]["lsm"]["start"] == {"gamma": 3.0}  # what repeats it
 
 
 def test_tuning_objective_scores_the_worst_of_its_straight_lines():
@@ -265,15 +271,22 @@ def test_gains_that_lose_the_tuning_line_score_worst_without_running_the_suite(m
     assert (value, metrics) == (tuning.LOST_LINE_SCORE, [])
 
 
-def test_a_warm_start_begins_from_the_stored_gains_within_the_space():
-    from wheelchair_gym.control.tuned import load_tuned
+def test_a_warm_start_begins_where_the_stored_study_began_or_else_at_its_best(monkeypatch):
+    from wheelchair_gym.control import tuned
     from wheelchair_gym.evaluation.tuning import incumbent, load_spaces
 
     space = load_spaces()["2tsm"]
+    best = {"alpha": 0.7, "t_conv": 99.0}  # t_conv beyond its range; no dead band searched
+    entry = {"params": best}
+    monkeypatch.setattr(
+        tuned, "load_tuned", lambda r, p: {"study": {"controllers": {"2tsm": entry}}}
+    )
     start = incumbent("2tsm", "power_wheelchair", "real", space)
-    stored = load_tuned("power_wheelchair", "real")["study"]["controllers"]["2tsm"]["params"]
-    assert set(start) == set(space)
+    assert set(start) == set(space) and start["alpha"] == 0.7
+    assert start["t_conv"] == space["t_conv"].high  # clipped into the space
     assert start["outer.dead_band"] == 0.0  # not searched before: the plain law
-    assert all(start[k] == v for k, v in stored.items() if k in space)
+    entry["start"] = {"alpha": 0.6}  # a warm-started study: its command repeats its start
+    assert incumbent("2tsm", "power_wheelchair", "real", space)["alpha"] == 0.6
+    monkeypatch.setattr(tuned, "load_tuned", lambda r, p: {"study": {}})
     with pytest.raises(ValueError, match="no stored tuning"):
         incumbent("2tsm", "lab_ddmr", "real", space)

@@ -163,6 +163,8 @@ class TuneResult:
     suite: str
     robot: str
     plant: str
+    start: dict | None = None
+    """The first trial's parameters of a warm-started study (:func:`incumbent`), else None."""
 
     def to_dict(self) -> dict:
         return {
@@ -176,6 +178,7 @@ class TuneResult:
             "suite": self.suite,
             "robot": self.robot,
             "plant": self.plant,
+            "start": self.start,
         }
 
 
@@ -270,6 +273,7 @@ def tune(
             continue
         study.tell(trial, value)
     best = study.best_trial
+    start = dict(study.trials[0].params) if warm_start else None  # the enqueued first trial
     result = TuneResult(
         controller,
         best.number,
@@ -281,15 +285,18 @@ def tune(
         tune_suite.name,
         robot,
         plant,
+        start,
     )
     write_json_atomic(folder / "best.json", result.to_dict())
     return result
 
 
 def incumbent(controller: str, robot: str, plant: str, space: dict) -> dict:
-    """The stored tuning's best parameters of ``controller`` within ``space``: a parameter the
-    stored study did not search takes its lower bound (``outer.dead_band`` 0: the plain law),
-    each value clipped into its range. A ValueError when nothing is stored for it."""
+    """Where a warm-started study of ``controller`` begins: the stored study's own start when
+    it was warm-started (so that its command, run again, repeats it), else the stored best
+    parameters; within ``space``: a parameter the stored study did not search takes its lower
+    bound (``outer.dead_band`` 0: the plain law), each value clipped into its range. A
+    ValueError when nothing is stored for it."""
     from wheelchair_gym.control.tuned import load_tuned
 
     stored = load_tuned(robot, plant)["study"].get("controllers", {}).get(controller)
@@ -298,7 +305,7 @@ def incumbent(controller: str, robot: str, plant: str, space: dict) -> dict:
             f"no stored tuning of {controller} on {robot}/{plant} to start from; run without "
             "--warm-start"
         )
-    params = stored["params"]
+    params = stored.get("start", stored["params"])
     return {
         name: min(max(float(params.get(name, dist.low)), dist.low), dist.high)
         for name, dist in space.items()
@@ -360,6 +367,8 @@ def write_defaults(results: list[TuneResult], command: str) -> Path:
             "objective": round(r.best_value, 4),
             "params": r.best_params,
         }
+        if r.start is not None:
+            studies[r.controller]["start"] = r.start
     first = results[0]
     study = {
         "suite": first.suite,
