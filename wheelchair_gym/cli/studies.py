@@ -157,7 +157,7 @@ def cmd_sim2sim(args: argparse.Namespace, console: Console) -> int:
         stated = "iae_ratio v and w within {} to {}".format(*REAL_PLANT_IAE_RATIO)
     console.print(
         "max_gap = max |velocity_pybullet - velocity_analytic| / peak reference; stated "
-        f"tolerance for 2TSM: {stated}"
+        f"tolerance for the thesis 2TSM (2tsm-thesis): {stated}"
     )
     if args.json:
         write_json_atomic(

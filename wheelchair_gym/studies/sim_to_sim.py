@@ -24,11 +24,13 @@ the thesis' 2TSM (``2tsm-thesis``) differ by at most 1 % of the peak reference s
 2 % of the peak reference yaw rate in w."""
 REAL_PLANT_IAE_RATIO = (0.75, 1.35)
 """Stated tolerance on ``plant="real"`` (every stage on, the casters lumped into the analytic
-model, docs/equations.md §12): over a whole episode, each channel's IAE of the 2TSM on PyBullet
-is within this factor of the analytic backend's (measured 0.99-1.11 on the chair and 1.00-1.07
-on the lab robot with the nominal plant; README, "Results: PyBullet against the analytic
-model"). Instantaneous gaps are not bounded: encoder quantisation makes them a count of yaw rate
-wide (a quarter of the chair's peak yaw rate for the tuned 2TSM) while the integrals agree."""
+model, docs/equations.md §12): over a whole episode, each channel's IAE of the thesis' 2TSM
+(``2tsm-thesis``, whose gains no re-tune moves) on PyBullet is within this factor of the
+analytic backend's (measured 0.87 / 0.84 on the chair with the nominal plant; README, "Results:
+PyBullet against the analytic model"). A tuned controller's ratio depends on its gains (the
+tuned 2TSM's v ratio is 0.71: the two backends meet the drive's latency differently in its
+speed loop). Instantaneous gaps are not bounded: encoder quantisation makes them a count of yaw
+rate wide while the integrals agree."""
 
 
 def record_velocities(env_id: str, backend: str, controller: str, **kwargs) -> dict:
