@@ -145,10 +145,10 @@ def test_sim2sim_runs_the_plant_asked_for(tmp_path, plant, capsys):
     assert written["plant"] == plant
     (row,) = written["rows"]
     assert row["controller"] == "2tsm" and row["iae_v_pybullet"] > 0
-    printed = capsys.readouterr().out
+    printed = " ".join(capsys.readouterr().out.split())  # the console wraps long lines
     assert f"{plant} plant" in printed
     stated = "iae_ratio v and w within" if plant == "real" else "max_gap v 0.01"
-    assert f"tolerance for 2TSM: {stated}" in printed
+    assert f"tolerance for the thesis 2TSM (2tsm-thesis): {stated}" in printed
 
 
 TINY_SUITE = (

@@ -175,7 +175,8 @@ def test_without_the_rl_extra_what_needs_it_names_the_extra(cli, no_rl, tmp_path
     text = " ".join((done.stdout + done.stderr).split())
     assert done.returncode == 2, text
     assert "needs stable-baselines3 and torch, the rl extra" in text and RL_EXTRA in text
-    assert "No module named 'stable_baselines3'" in text and "Traceback" not in text
+    missing = ("No module named 'stable_baselines3'", "No module named 'torch'")
+    assert any(m in text for m in missing) and "Traceback" not in text
 
 
 # ------------------------------------------------------------------------------- a full disk

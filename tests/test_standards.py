@@ -166,9 +166,10 @@ def test_a_normal_stop_is_the_programmed_deceleration_plus_the_command_path():
 def test_battery_power_at_a_steady_speed_is_the_drive_s_closed_form():
     """At 1 m/s on the flat each wheel needs Crr m g R / 2 at the wheel plus the drivetrain's
     friction at the gear: the current i = tau_m / (N eta Kt), and the battery gives
-    R i^2 + Ke N w i per motor (docs/standards.md §8); within 5 % with PID's smooth torque
-    (a chattering torque costs more: its mean i^2 exceeds the mean i squared)."""
-    result = _analytic("pid", (Phase(0.5, 0.0), Phase(6.0, 1.0 / SPEC.envelope.speed[0])))
+    R i^2 + Ke N w i per motor (docs/standards.md §8); within 5 % with LSM-BL's smooth torque
+    (measured 0.2 %; a chattering torque costs more, its mean i^2 exceeding the mean i squared:
+    the tuned PID 10 %, the tuned 2TSM 20 %)."""
+    result = _analytic("lsm-bl", (Phase(0.5, 0.0), Phase(6.0, 1.0 / SPEC.envelope.speed[0])))
     cruise = result.t > 4.0
     drive, motor = SPEC.real.drive, SPEC.motor
     v = float(result.velocity[cruise, 0].mean())
