@@ -290,3 +290,26 @@ def test_a_warm_start_begins_where_the_stored_study_began_or_else_at_its_best(mo
     monkeypatch.setattr(tuned, "load_tuned", lambda r, p: {"study": {}})
     with pytest.raises(ValueError, match="no stored tuning"):
         incumbent("2tsm", "lab_ddmr", "real", space)
+
+
+def test_a_tuning_trial_carries_its_switching_cap_and_inherits_nothing_from_the_stored_file(
+    tmp_path, monkeypatch
+):
+    """``controller_gains`` merges over the stored tuning, so a trial's gains name every stored
+    key: the cap is the study's own (:func:`switching_caps`), not the stored file's."""
+    from wheelchair_gym.control.tuned import load_tuned
+    from wheelchair_gym.evaluation import tuning
+    from wheelchair_gym.evaluation.suites import load_suite
+
+    seen = []
+
+    def record(suite, controller, gains, folder, workers):
+        seen.append(gains)
+        return 1.0, []
+
+    monkeypatch.setattr(tuning, "score_trial", record)
+    tuning.tune("lsm-bl", 1, tmp_path, seed=0)
+    (gains,) = seen
+    assert gains["switching_cap"] == tuning.switching_caps("lsm-bl", load_suite("tune"))
+    stored = load_tuned("power_wheelchair", "real")["controllers"]["lsm-bl"]
+    assert set(stored) <= set(gains) and set(stored["outer"]) <= set(gains["outer"])

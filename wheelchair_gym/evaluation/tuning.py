@@ -260,9 +260,12 @@ def tune(
     if warm_start and not study.trials:
         study.enqueue_trial(incumbent(controller, robot, plant, space))
     done = optuna.trial.TrialState.COMPLETE
+    caps = switching_caps(controller, tune_suite)
     while len(study.get_trials(states=(done,))) < trials:
         trial = study.ask(space)
         gains = trial_gains(controller, trial.params, get_robot(robot))
+        if caps is not None and "switching_scale" in gains:  # as write_defaults stores it, so
+            gains["switching_cap"] = caps  # that no trial inherits the stored file's
         try:
             value, _ = score_trial(
                 tune_suite, controller, gains, folder / "trials" / str(trial.number), workers
