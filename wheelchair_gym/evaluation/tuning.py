@@ -77,8 +77,9 @@ YAW_WEIGHT = 1000.0
 TORQUE_STD_WEIGHT = 2.0
 SHORTFALL_WEIGHT = 100.0
 LOST_LINE_SCORE = 1000.0
-"""``J`` of gains that lose a tuning line (or tip on it): worse than any trial that holds the
-lines (the stored studies' best score 80-160), given without running the suite."""
+"""``J`` of gains that lose a tuning line (or tip on it), given without running the suite: worse
+than every study's best (the stored ones 106-393), though a trial that holds its lines and
+misses their targets by far can score more."""
 STUDY = "tune"
 
 
