@@ -77,14 +77,14 @@ def episode_actor(model, normalize: Callable[[np.ndarray], np.ndarray] | None = 
     observations scaled by ``normalize`` first). A recurrent model's LSTM state is carried from
     step to step from a fresh start, so a new actor is needed for every episode; for the other
     models the state is None throughout."""
-    state, start = None, np.ones((1,), dtype=bool)
+    state, start, going = None, np.ones((1,), dtype=bool), np.zeros((1,), dtype=bool)
 
     def act(obs: np.ndarray) -> np.ndarray:
         nonlocal state, start
         if normalize is not None:
             obs = normalize(obs)
         action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
-        start = np.zeros((1,), dtype=bool)
+        start = going
         return action
 
     return act

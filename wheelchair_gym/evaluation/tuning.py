@@ -264,9 +264,7 @@ def tune(
     caps = switching_caps(controller, tune_suite)
     while len(study.get_trials(states=(done,))) < trials:
         trial = study.ask(space)
-        gains = trial_gains(controller, trial.params, get_robot(robot))
-        if caps is not None and "switching_scale" in gains:  # as write_defaults stores it, so
-            gains["switching_cap"] = caps  # that no trial inherits the stored file's
+        gains = _capped(trial_gains(controller, trial.params, get_robot(robot)), caps)
         try:
             value, _ = score_trial(
                 tune_suite, controller, gains, folder / "trials" / str(trial.number), workers
@@ -283,7 +281,7 @@ def tune(
         best.number,
         float(best.value),
         dict(best.params),
-        trial_gains(controller, best.params, get_robot(robot)),
+        _capped(trial_gains(controller, best.params, get_robot(robot)), caps),
         trials,
         seed,
         tune_suite.name,
@@ -293,6 +291,16 @@ def tune(
     )
     write_json_atomic(folder / "best.json", result.to_dict())
     return result
+
+
+def _capped(gains: dict, caps: list[float] | None) -> dict:
+    """``gains`` with the study's switching cap (:func:`switching_caps`) where they scale a
+    switching gain: every trial runs, and the study stores, the gains it names in full, so that
+    no trial inherits a key from the tuning stored when it runs (``controller_gains`` merges over
+    that)."""
+    if caps is not None and "switching_scale" in gains:
+        return {**gains, "switching_cap": caps}
+    return gains
 
 
 def incumbent(controller: str, robot: str, plant: str, space: dict) -> dict:
@@ -361,11 +369,7 @@ def write_defaults(results: list[TuneResult], command: str) -> Path:
     controllers = {k: dict(v) for k, v in stored["controllers"].items()}
     studies = dict(stored["study"].get("controllers", {}))
     for r in results:
-        gains = dict(r.gains)
-        caps = switching_caps(r.controller, load_suite(r.suite))
-        if caps is not None and "switching_scale" in gains:
-            gains["switching_cap"] = caps
-        controllers[r.controller] = gains
+        controllers[r.controller] = dict(r.gains)
         studies[r.controller] = {
             "best_trial": r.best_trial,
             "objective": round(r.best_value, 4),

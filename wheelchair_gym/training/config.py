@@ -36,9 +36,9 @@ from wheelchair_gym.envs.config import env_config, registered_kwargs
 from wheelchair_gym.evaluation.policies import sb3_algorithm
 from wheelchair_gym.validation import integer, positive_int
 
-ALGORITHMS = ("PPO", "SAC", "RecurrentPPO")
 POLICIES = {"PPO": "MlpPolicy", "SAC": "MlpPolicy", "RecurrentPPO": "MlpLstmPolicy"}
-"""The one policy class each algorithm takes for the flat observation vector."""
+"""The algorithms a config may name, each with the one policy class it takes for the flat
+observation vector."""
 CONFIG_KEYS = {
     "algorithm",
     "env_id",
@@ -198,9 +198,9 @@ def _parse(data: object, source: str) -> TrainConfig:
         if key not in data:
             raise ValueError(f"missing required key {key!r}")
     algorithm = data["algorithm"]
-    if algorithm not in ALGORITHMS:
+    if algorithm not in POLICIES:
         raise ValueError(
-            f"algorithm={algorithm!r} is not allowed; choose one of {list(ALGORITHMS)}"
+            f"algorithm={algorithm!r} is not allowed; choose one of {list(POLICIES)}"
         )
     env_id = data["env_id"]
     if env_id not in ENV_IDS:
